@@ -1,0 +1,95 @@
+cmake_minimum_required(VERSION 3.18)
+project(affctx VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(AFFCTX_NATIVE "Compile for the host's vector instructions (-march=native); OFF for portable builds" ON)
+option(AFFCTX_BUILD_TESTS "Build the unit tests" ON)
+option(AFFCTX_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+if(AFFCTX_NATIVE)
+  add_compile_options($<$<CONFIG:Release>:-march=native>)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# Each dependency comes from Debian; a missing one stops configuration with the package to install.
+macro(affctx_require found what package)
+  if(NOT ${found})
+    message(FATAL_ERROR "affctx needs ${what}: install the Debian package '${package}' "
+                        "(apt-get install ${package}), or run scripts/quickstart.sh which installs everything.")
+  endif()
+endmacro()
+
+find_package(Eigen3 3.3 QUIET NO_MODULE)
+affctx_require(Eigen3_FOUND "Eigen 3" libeigen3-dev)
+find_package(OpenMP QUIET)
+affctx_require(OpenMP_CXX_FOUND "OpenMP" "libgomp1 (part of g++)")
+find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
+affctx_require(OpenCV_FOUND "OpenCV" libopencv-dev)
+find_package(HDF5 QUIET COMPONENTS C CXX)
+if(HDF5_FOUND AND NOT TARGET HDF5::HDF5)
+  add_library(HDF5::HDF5 INTERFACE IMPORTED)
+  target_include_directories(HDF5::HDF5 INTERFACE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(HDF5::HDF5 INTERFACE ${HDF5_LIBRARIES} ${HDF5_CXX_LIBRARIES})
+endif()
+affctx_require(HDF5_FOUND "HDF5 (C and C++)" libhdf5-dev)
+find_package(PkgConfig QUIET)
+affctx_require(PkgConfig_FOUND "pkg-config" pkg-config)
+pkg_check_modules(MATIO QUIET IMPORTED_TARGET matio)
+affctx_require(MATIO_FOUND "matio" libmatio-dev)
+find_package(Ceres QUIET)
+affctx_require(Ceres_FOUND "Ceres Solver (with SuiteSparse)" "libceres-dev libsuitesparse-dev")
+find_package(yaml-cpp QUIET)
+affctx_require(yaml-cpp_FOUND "yaml-cpp" libyaml-cpp-dev)
+find_package(CLI11 QUIET)
+affctx_require(CLI11_FOUND "CLI11" libcli11-dev)
+find_package(nlohmann_json 3 QUIET)
+affctx_require(nlohmann_json_FOUND "nlohmann JSON" nlohmann-json3-dev)
+find_package(Threads REQUIRED)
+
+# Each folder is one library; dependencies point one way: autograd <- layers <- datasets/train/eval/arm <- apps.
+function(affctx_library name folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${folder}/*.cpp ${CMAKE_SOURCE_DIR}/${folder}/*/*.cpp)
+  if(sources)
+    add_library(${name} STATIC ${sources})
+    target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
+    target_link_libraries(${name} PUBLIC ${ARGN})
+  else()  # a folder whose code has not landed yet
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${CMAKE_SOURCE_DIR})
+    target_link_libraries(${name} INTERFACE ${ARGN})
+  endif()
+endfunction()
+
+affctx_library(affctx_autograd autograd Eigen3::Eigen OpenMP::OpenMP_CXX)
+affctx_library(affctx_layers layers affctx_autograd)
+affctx_library(affctx_datasets datasets affctx_layers ${OpenCV_LIBS} PkgConfig::MATIO
+               HDF5::HDF5 Threads::Threads)
+affctx_library(affctx_train train affctx_layers affctx_datasets yaml-cpp ${OpenCV_LIBS} HDF5::HDF5)
+affctx_library(affctx_eval eval affctx_layers affctx_datasets ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+affctx_library(affctx_arm arm affctx_layers Ceres::ceres)
+
+# The paper's published numbers travel with the binary: copied next to it and installed with it.
+set(AFFCTX_DATA_DIR "${CMAKE_INSTALL_PREFIX}/share/affctx")
+file(COPY ${CMAKE_SOURCE_DIR}/eval/data DESTINATION ${CMAKE_BINARY_DIR}/share/affctx)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/eval/data DESTINATION share/affctx)
+
+file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp)
+add_executable(affctx ${app_sources})
+target_link_libraries(affctx PRIVATE affctx_train affctx_eval affctx_arm affctx_datasets affctx_layers
+                      CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(affctx PRIVATE AFFCTX_VERSION="${PROJECT_VERSION}"
+                           AFFCTX_INSTALLED_DATA_DIR="${AFFCTX_DATA_DIR}")
+install(TARGETS affctx RUNTIME DESTINATION bin)
+
+if(AFFCTX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
