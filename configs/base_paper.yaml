@@ -1,0 +1,90 @@
+# Paper-scale AffContext (Chu, Xu, Tang, Vela) on the UMD part-affordance dataset, novel-category split.
+# Every key is listed with its value; variant files include this one with `base:` and change the switches.
+# VGG-16 at width 1 and 600 px is slow on a CPU (seconds per iteration): the *_cpu.yaml twins are the defaults.
+data:
+  kind: umd
+  root: data/umd_synth/part-affordance-dataset   # the embedded synthetic dataset (affctx synth); point at real UMD
+  split: category               # category | instance | novel | image
+  image_test_fraction: 0.3      # only for split: image
+  split_seed: 0                 # only for split: image
+  depth_mode: minmax            # minmax (per image, over valid pixels) | fixed (depth_range_mm)
+  depth_range_mm: [300, 1500]
+  shorter_side: 600
+  max_side: 1000
+  flip: true                    # horizontal flips double the training set
+  skip_bad: false               # true: warn and skip unreadable frames instead of stopping
+  cache_dir: ""                 # non-empty: cache the preprocessed dataset in HDF5 there
+  prefetch: 4                   # frames decoded ahead on a background thread
+model:
+  attention: true
+  attribute: true
+  mask_loss: ce                 # ce | kl (ranked)
+  multi: false
+  multi_ranks: 3
+  attention_alpha: scalar       # scalar (paper, init 0) | per_channel (public code, init 1)
+  backbone_width: 1.0
+  rpn_channels: 512
+  anchor_scales: [2, 4, 8, 16, 32]
+  anchor_ratios: [0.5, 1, 2]
+  rpn_batch: 256
+  rpn_fg_fraction: 0.5
+  rpn_positive_iou: 0.7
+  rpn_negative_iou: 0.3
+  rpn_pre_nms_train: 12000
+  rpn_post_nms_train: 2000
+  rpn_pre_nms_test: 6000
+  rpn_post_nms_test: 1000
+  rpn_nms: 0.7
+  rpn_min_size: 16
+  rois_per_image: 36
+  roi_fg_fraction: 0.25
+  roi_fg_iou: 0.5
+  roi_bg_iou_hi: 0.5
+  roi_bg_iou_lo: 0.0
+  roi_size: 7
+  roi_sampling_ratio: 2
+  roi_aligned: false
+  fc_dim: 4096
+  dropout: 0.5
+  class_specific_bbox: true
+  mask_channels: 512
+  mask_fine_channels: 512
+  deconv1: [8, 4, 1]            # kernel, stride, pad: 7 -> 30 (the attention map)
+  deconv2: [8, 4, 1]            # 30 -> 122
+  deconv3: [4, 2, 1]            # 122 -> 244 (the mask)
+  w_rpn_cls: 1
+  w_rpn_bbox: 1
+  rpn_sigma: 3
+  w_cls: 3
+  w_bbox: 2
+  w_attribute: 1
+  w_mask: 3
+  test_nms: 0.3
+  score_threshold: 0.9
+  keep_top: 1
+  max_detections: 10
+solver:
+  lr: 0.001
+  momentum: 0.9
+  weight_decay: 0.0005
+  epochs: 5
+  iterations: 0                 # > 0: train this many iterations instead of `epochs`
+  lr_step_epochs: 2             # divide the learning rate by 10 every 2 epochs
+  lr_gamma: 0.1
+  warmup_iterations: 0
+  clip_grad_norm: 0             # 0: off
+  bias_lr_mult: 2               # Caffe convention of the public code: biases learn twice as fast, no decay
+  lr_mult:                      # by parameter-name prefix; 0 freezes (the public code freezes conv1 and conv2)
+    backbone.conv1: 0
+    backbone.conv2: 0
+seed: 1
+output_dir: ""                  # empty: runs/<config file name>
+checkpoint:
+  interval: 2000                # iterations
+  keep_last: 3
+log:
+  interval: 20                  # iterations between plain log lines (when not on a terminal)
+eval:
+  side: test
+  limit: 0                      # 0: every image
+  overlays: 8

@@ -1,0 +1,305 @@
+#include "layers/affcontext.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "layers/anchor_targets.h"
+#include "layers/anchors.h"
+#include "layers/mask_targets.h"
+#include "layers/nms.h"
+#include "layers/proposal_targets.h"
+#include "layers/proposals.h"
+#include "layers/roi_align.h"
+
+namespace affctx {
+namespace {
+
+constexpr int kObjectColumn = 4;  // class-specific deltas: columns 4..7 belong to the object class
+
+AnchorOptions anchor_options(const AffContextConfig& c) {
+  AnchorOptions o;
+  o.base_size = c.feat_stride;
+  o.ratios.assign(c.anchor_ratios.begin(), c.anchor_ratios.end());
+  o.scales.assign(c.anchor_scales.begin(), c.anchor_scales.end());
+  return o;
+}
+
+RoIAlignOptions roi_options(const AffContextConfig& c) {
+  RoIAlignOptions o;
+  o.pooled_height = o.pooled_width = c.roi_size;
+  o.spatial_scale = 1.0f / static_cast<float>(c.feat_stride);
+  o.sampling_ratio = c.roi_sampling_ratio;
+  o.aligned = c.roi_aligned;
+  return o;
+}
+
+// Label map of the pixels whose affordance has rank `rank` (Multi's per-rank targets); 255 stays ignore.
+cv::Mat rank_label_map(const std::vector<cv::Mat>& ranks, int rank) {
+  cv::Mat out = cv::Mat::zeros(ranks.at(0).size(), CV_8UC1);
+  for (int a = 0; a < kNumAffordances; ++a) {
+    const cv::Mat& r = ranks.at(a);
+    for (int y = 0; y < out.rows; ++y) {
+      const uint8_t* src = r.ptr<uint8_t>(y);
+      uint8_t* dst = out.ptr<uint8_t>(y);
+      for (int x = 0; x < out.cols; ++x) {
+        if (src[x] == 255) dst[x] = 255;
+        else if (src[x] == rank && dst[x] == 0) dst[x] = static_cast<uint8_t>(a + 1);
+      }
+    }
+  }
+  return out;
+}
+
+// Probabilities of column 1 of a [N, 2] logit matrix.
+std::vector<float> object_probabilities(const Tensor& logits) {
+  const int64_t n = logits.size(0);
+  std::vector<float> p(n);
+  for (int64_t i = 0; i < n; ++i) {
+    const float a = logits[2 * i], b = logits[2 * i + 1];
+    p[i] = 1.0f / (1.0f + std::exp(a - b));
+  }
+  return p;
+}
+
+}  // namespace
+
+void AffContextConfig::validate() const {
+  auto fail = [](const std::string& field, const std::string& why) {
+    throw std::invalid_argument("model." + field + ": " + why);
+  };
+  if (mask_loss != "ce" && mask_loss != "kl") fail("mask_loss", "expected 'ce' or 'kl', got '" + mask_loss + "'");
+  if (attention_alpha != "scalar" && attention_alpha != "per_channel")
+    fail("attention_alpha", "expected 'scalar' or 'per_channel', got '" + attention_alpha + "'");
+  if (backbone_width <= 0 || backbone_width > 4) fail("backbone_width", "must be in (0, 4]");
+  if (anchor_scales.empty() || anchor_ratios.empty()) fail("anchor_scales", "anchor scales and ratios must be non-empty");
+  if (multi && multi_ranks < 1) fail("multi_ranks", "must be >= 1");
+  if (roi_size < 1) fail("roi_size", "must be >= 1");
+  if (attention_size() < 1 || mask_size() < 1) fail("deconv1", "the deconvolutions give an empty mask");
+  if (rois_per_image < 1) fail("rois_per_image", "must be >= 1");
+  if (roi_fg_fraction <= 0 || roi_fg_fraction > 1) fail("roi_fg_fraction", "must be in (0, 1]");
+  if (dropout < 0 || dropout >= 1) fail("dropout", "must be in [0, 1)");
+}
+
+AffContext::AffContext(const AffContextConfig& config, Rng& rng) : config_(config) {
+  config_.validate();
+  base_anchors_ = generate_anchors(anchor_options(config_));
+  backbone_ = std::make_unique<Vgg16>(config_.backbone_width, rng);
+  const int c = backbone_->out_channels();
+  rpn_ = std::make_unique<RpnHead>(c, config_.rpn_channels, static_cast<int>(base_anchors_.size()), rng);
+  detection_ = std::make_unique<DetectionHead>(c, config_, rng);
+  register_module("backbone", *backbone_);
+  register_module("rpn", *rpn_);
+  register_module("detection", *detection_);
+  const int branches = config_.multi ? config_.multi_ranks : 1;
+  for (int r = 0; r < branches; ++r) {
+    masks_.push_back(std::make_unique<MaskBranch>(c, config_, rng));
+    register_module(branches == 1 ? "mask" : "mask_rank" + std::to_string(r + 1), *masks_.back());
+  }
+}
+
+LossTerms AffContext::forward_train(const Tensor& image, float image_scale, const GroundTruth& gt, Rng& rng) const {
+  check_shape(image.dim() == 4 && image.size(0) == 1 && image.size(1) == 3, "AffContext::forward_train",
+              "image must be [1, 3, H, W], got " + shape_str(image.shape()));
+  const int height = static_cast<int>(image.size(2)), width = static_cast<int>(image.size(3));
+  const AffContextConfig& c = config_;
+  LossTerms out;
+  auto add_term = [&](const std::string& name, const Variable& v, double weight) {
+    Variable w = mul_scalar(v, weight);
+    out.terms.emplace_back(name, w);
+    out.total = out.total.defined() ? add(out.total, w) : w;
+  };
+
+  Variable features = backbone_->forward(Variable(image));
+  const RpnOutput rpn = rpn_->forward(features);
+  const std::vector<Box> anchors = shift_anchors(base_anchors_, rpn.height, rpn.width, c.feat_stride);
+  const std::vector<Box> gt_boxes{gt.box};
+
+  // ---- L_rpn ----
+  AnchorTargetOptions at;
+  at.positive_iou = static_cast<float>(c.rpn_positive_iou);
+  at.negative_iou = static_cast<float>(c.rpn_negative_iou);
+  at.batch_size = c.rpn_batch;
+  at.fg_fraction = static_cast<float>(c.rpn_fg_fraction);
+  const AnchorTargets anchor_targets = compute_anchor_targets(anchors, gt_boxes, height, width, at, rng);
+  add_term("rpn_cls", softmax_cross_entropy(rpn.logits, anchor_targets.labels, -1), c.w_rpn_cls);
+  add_term("rpn_bbox",
+           smooth_l1(rpn.deltas, anchor_targets.bbox_targets, c.rpn_sigma, anchor_targets.inside_weights,
+                     anchor_targets.outside_weights, 1.0),
+           c.w_rpn_bbox);
+
+  // ---- proposals and RoI sampling (constants for the second stage) ----
+  ProposalTargets rois;
+  {
+    NoGradGuard no_grad;
+    ProposalOptions po{c.rpn_pre_nms_train, c.rpn_post_nms_train, static_cast<float>(c.rpn_nms),
+                       static_cast<float>(c.rpn_min_size)};
+    const Proposals proposals = generate_proposals(Tensor::from_data({rpn.logits.size(0)},
+                                                                     object_probabilities(rpn.logits.value()).data(),
+                                                                     rpn.logits.size(0)),
+                                                   rpn.deltas.value(), anchors, height, width, image_scale, po);
+    ProposalTargetOptions pt;
+    pt.rois_per_image = c.rois_per_image;
+    pt.fg_fraction = static_cast<float>(c.roi_fg_fraction);
+    pt.fg_iou = static_cast<float>(c.roi_fg_iou);
+    pt.bg_iou_hi = static_cast<float>(c.roi_bg_iou_hi);
+    pt.bg_iou_lo = static_cast<float>(c.roi_bg_iou_lo);
+    rois = sample_rois(proposals.boxes, gt_boxes, pt, rng);
+  }
+  const int num_rois = static_cast<int>(rois.rois.size());
+
+  // ---- L_det ----
+  const RoIAlignOptions ro = roi_options(c);
+  const DetectionOutput det = detection_->forward(roi_align(features, rois.rois, ro), rng);
+  add_term("cls", softmax_cross_entropy(det.objectness, rois.labels, -1), c.w_cls);
+  if (c.class_specific_bbox) {
+    add_term("bbox", smooth_l1(det.deltas, rois.bbox_targets, 1.0, rois.bbox_inside_weights,
+                               rois.bbox_outside_weights, num_rois), c.w_bbox);
+  } else {
+    add_term("bbox", smooth_l1(det.deltas, rois.bbox_targets_agnostic, 1.0, rois.bbox_inside_weights_agnostic,
+                               rois.bbox_outside_weights_agnostic, num_rois), c.w_bbox);
+  }
+  if (rois.num_fg == 0) return out;  // nothing to learn masks or attributes from (only possible without a gt box)
+
+  std::vector<Box> fg_rois(rois.rois.begin(), rois.rois.begin() + rois.num_fg);
+  std::vector<Box> fg_objects(rois.num_fg, gt.box);
+  if (det.attribute.defined()) {
+    // lambda2 / N sum_i BCE(attribute_i), averaged over the foreground RoIs.
+    Tensor targets({rois.num_fg, kNumAffordances});
+    for (int i = 0; i < rois.num_fg; ++i)
+      for (int a = 0; a < kNumAffordances; ++a) targets[i * kNumAffordances + a] = gt.attributes[a];
+    add_term("attribute",
+             bce_with_logits(slice(det.attribute, 0, 0, rois.num_fg), targets, Tensor(),
+                             static_cast<double>(rois.num_fg) * kNumAffordances),
+             c.w_attribute);
+  }
+
+  // ---- L_aff ----
+  const Variable mask_features = roi_align(features, fg_rois, ro);
+  const int m = c.mask_size();
+  Variable mask_loss;
+  for (size_t r = 0; r < masks_.size(); ++r) {
+    const Variable logits = masks_[r]->forward(mask_features);  // [F, 8, M, M]
+    Variable loss;
+    if (c.mask_loss == "kl") {
+      loss = kl_div(logits, compute_ranked_mask_targets(gt.ranks, fg_rois, fg_objects, m), 1);
+    } else {
+      const cv::Mat& target_map = c.multi ? rank_label_map(gt.ranks, static_cast<int>(r) + 1) : gt.label;
+      loss = softmax_cross_entropy(logits, compute_mask_labels(target_map, fg_rois, fg_objects, m), -1);
+    }
+    mask_loss = mask_loss.defined() ? add(mask_loss, loss) : loss;
+  }
+  add_term("mask", mask_loss, c.w_mask);
+  return out;
+}
+
+AffordanceMaps AffContext::infer(const Tensor& image, float image_scale, int out_h, int out_w) const {
+  check_shape(image.dim() == 4 && image.size(0) == 1 && image.size(1) == 3, "AffContext::infer",
+              "image must be [1, 3, H, W], got " + shape_str(image.shape()));
+  NoGradGuard no_grad;
+  const AffContextConfig& c = config_;
+  const int height = static_cast<int>(image.size(2)), width = static_cast<int>(image.size(3));
+  Rng unused_rng(0);  // dropout is off at inference, so nothing is drawn
+
+  Variable features = backbone_->forward(Variable(image));
+  const RpnOutput rpn = rpn_->forward(features);
+  const std::vector<Box> anchors = shift_anchors(base_anchors_, rpn.height, rpn.width, c.feat_stride);
+  ProposalOptions po{c.rpn_pre_nms_test, c.rpn_post_nms_test, static_cast<float>(c.rpn_nms),
+                     static_cast<float>(c.rpn_min_size)};
+  const std::vector<float> rpn_scores = object_probabilities(rpn.logits.value());
+  const Proposals proposals =
+      generate_proposals(Tensor::from_data({static_cast<int64_t>(rpn_scores.size())}, rpn_scores.data(),
+                                           static_cast<int64_t>(rpn_scores.size())),
+                         rpn.deltas.value(), anchors, height, width, image_scale, po);
+
+  AffordanceMaps maps;
+  maps.label = cv::Mat::zeros(out_h, out_w, CV_8UC1);
+  for (int a = 0; a < kNumAffordances; ++a) maps.probability.push_back(cv::Mat::zeros(out_h, out_w, CV_32FC1));
+  if (proposals.boxes.empty()) return maps;
+
+  // ---- detections: objectness, box decode, NMS, threshold ----
+  const RoIAlignOptions ro = roi_options(c);
+  const DetectionOutput det = detection_->forward(roi_align(features, proposals.boxes, ro), unused_rng);
+  const std::vector<float> scores = object_probabilities(det.objectness.value());
+  const Tensor& deltas = det.deltas.value();
+  const int64_t stride = deltas.size(1);
+  const int64_t column = c.class_specific_bbox ? kObjectColumn : 0;
+  const BoxNormalization norm;
+  std::vector<Box> boxes(proposals.boxes.size());
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    BoxDelta d{};
+    for (int k = 0; k < 4; ++k) d[k] = deltas[static_cast<int64_t>(i) * stride + column + k];
+    boxes[i] = clip_box(decode_box(proposals.boxes[i], norm.denormalize(d)), height, width);
+  }
+  std::vector<int> keep = nms(boxes, scores, static_cast<float>(c.test_nms), c.max_detections);
+  std::vector<int> chosen;
+  for (size_t k = 0; k < keep.size(); ++k)
+    if (scores[keep[k]] >= c.score_threshold || static_cast<int>(k) < c.keep_top) chosen.push_back(keep[k]);
+  if (chosen.empty()) return maps;
+
+  std::vector<Box> det_boxes;
+  for (int i : chosen) det_boxes.push_back(boxes[i]);
+  // ---- masks: [D, 8, M, M] probabilities from the (rank-1) mask branch ----
+  const Variable logits = masks_.front()->forward(roi_align(features, det_boxes, ro));
+  const Tensor probs = softmax(logits, 1).value();
+  const int m = static_cast<int>(probs.size(2));
+
+  // Paste each detection's 8 probability maps into its box (bilinear), combining detections by max for the
+  // affordances and by min for the background, then take the per-pixel argmax.
+  cv::Mat background(out_h, out_w, CV_32FC1, cv::Scalar(1.0f));
+  for (size_t d = 0; d < chosen.size(); ++d) {
+    Box b = det_boxes[d];
+    for (float& v : b) v /= image_scale;
+    b = clip_box(b, out_h, out_w);
+    const int x1 = static_cast<int>(std::floor(b[0])), y1 = static_cast<int>(std::floor(b[1]));
+    const int x2 = static_cast<int>(std::ceil(b[2])), y2 = static_cast<int>(std::ceil(b[3]));
+    const int bw = std::max(1, x2 - x1 + 1), bh = std::max(1, y2 - y1 + 1);
+    const cv::Rect roi(x1, y1, std::min(bw, out_w - x1), std::min(bh, out_h - y1));
+    Detection detection;
+    detection.box = b;
+    detection.score = scores[chosen[d]];
+    maps.detections.push_back(detection);
+    if (roi.width <= 0 || roi.height <= 0) continue;
+    for (int k = 0; k < MaskBranch::kMaskClasses; ++k) {
+      const cv::Mat channel(m, m, CV_32FC1,
+                            const_cast<float*>(probs.data() + (static_cast<int64_t>(d) * MaskBranch::kMaskClasses + k) * m * m));
+      cv::Mat resized;
+      cv::resize(channel, resized, cv::Size(bw, bh), 0, 0, cv::INTER_LINEAR);
+      const cv::Mat pasted = resized(cv::Rect(0, 0, roi.width, roi.height));
+      if (k == 0) {
+        cv::Mat target = background(roi);
+        cv::min(target, pasted, target);
+      } else {
+        cv::Mat target = maps.probability[k - 1](roi);
+        cv::max(target, pasted, target);
+      }
+    }
+  }
+  for (int y = 0; y < out_h; ++y) {
+    const float* bg = background.ptr<float>(y);
+    uint8_t* label = maps.label.ptr<uint8_t>(y);
+    for (int x = 0; x < out_w; ++x) {
+      float best = bg[x];
+      uint8_t arg = 0;
+      for (int a = 0; a < kNumAffordances; ++a) {
+        const float p = maps.probability[a].ptr<float>(y)[x];
+        if (p > best) {
+          best = p;
+          arg = static_cast<uint8_t>(a + 1);
+        }
+      }
+      label[x] = arg;
+    }
+  }
+  for (Detection& d : maps.detections) {
+    for (int y = std::max(0, static_cast<int>(d.box[1])); y <= std::min(out_h - 1, static_cast<int>(d.box[3])); ++y) {
+      const uint8_t* label = maps.label.ptr<uint8_t>(y);
+      for (int x = std::max(0, static_cast<int>(d.box[0])); x <= std::min(out_w - 1, static_cast<int>(d.box[2])); ++x)
+        if (label[x] > 0) ++d.pixels[label[x] - 1];
+    }
+  }
+  return maps;
+}
+
+}  // namespace affctx

@@ -1,0 +1,81 @@
+// The numbers that define an AffContext network: sizes, variant switches, sampling and loss weights.
+// Defaults are the paper's / the public Caffe code's (shared/docs/affcontext.md in the design notes); the CPU-scale
+// configs in configs/*_cpu.yaml shrink widths and sizes. train/experiment reads these from YAML, so every field
+// here has a key of the same name under `model:`.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace affctx {
+
+// One upsampling deconvolution of the mask branch.
+struct DeconvSpec {
+  int kernel = 8, stride = 4, pad = 1;
+  int output_size(int input) const { return (input - 1) * stride - 2 * pad + kernel; }
+};
+
+struct AffContextConfig {
+  // ---- variant switches (Table "Ablation Study" and the baselines) ----
+  bool attention = true;
+  bool attribute = true;
+  std::string mask_loss = "ce";   // "ce" (per-pixel multinomial CE) or "kl" (ranked: KL to the rank distribution)
+  bool multi = false;             // Multi baseline: the mask branch replicated once per rank
+  int multi_ranks = 3;
+  std::string attention_alpha = "scalar";  // "scalar" (paper: one learnt alpha, init 0) or "per_channel" (code: init 1)
+
+  // ---- backbone: VGG-16 conv1_1..conv5_3, stride 16 ----
+  double backbone_width = 1.0;    // multiplies 64,128,256,512,512
+
+  // ---- RPN ----
+  int rpn_channels = 512;
+  std::vector<double> anchor_scales{2, 4, 8, 16, 32};
+  std::vector<double> anchor_ratios{0.5, 1, 2};
+  int feat_stride = 16;
+  int rpn_batch = 256;
+  double rpn_fg_fraction = 0.5;
+  double rpn_positive_iou = 0.7;
+  double rpn_negative_iou = 0.3;
+  int rpn_pre_nms_train = 12000, rpn_post_nms_train = 2000;
+  int rpn_pre_nms_test = 6000, rpn_post_nms_test = 1000;
+  double rpn_nms = 0.7;
+  double rpn_min_size = 16;
+
+  // ---- RoI sampling ----
+  int rois_per_image = 36;
+  double roi_fg_fraction = 0.25;
+  double roi_fg_iou = 0.5;
+  double roi_bg_iou_hi = 0.5, roi_bg_iou_lo = 0.0;
+
+  // ---- detection head ----
+  int roi_size = 7;               // RoIAlign output of both branches
+  int roi_sampling_ratio = 2;
+  bool roi_aligned = false;       // half-pixel offset (Detectron2 aligned=True); the Caffe code has none
+  int fc_dim = 4096;
+  double dropout = 0.5;
+  bool class_specific_bbox = true;  // 8 deltas (2 classes x 4) as in the public code, or 4
+
+  // ---- mask branch ----
+  int mask_channels = 512;        // convs before and at the attention map
+  int mask_fine_channels = 512;   // convs after the second deconv
+  DeconvSpec deconv1{8, 4, 1};    // roi_size -> attention map (7 -> 30)
+  DeconvSpec deconv2{8, 4, 1};    // attention map -> 122
+  DeconvSpec deconv3{4, 2, 1};    // 122 -> mask (244)
+  int attention_size() const { return deconv1.output_size(roi_size); }
+  int mask_size() const { return deconv3.output_size(deconv2.output_size(attention_size())); }
+
+  // ---- loss weights (public code) ----
+  double w_rpn_cls = 1, w_rpn_bbox = 1, rpn_sigma = 3;
+  double w_cls = 3, w_bbox = 2, w_attribute = 1, w_mask = 3;
+
+  // ---- inference ----
+  double test_nms = 0.3;
+  double score_threshold = 0.9;
+  int keep_top = 1;               // at least this many detections are kept even below the threshold
+  int max_detections = 10;
+
+  // Throws std::invalid_argument naming the first inconsistent field.
+  void validate() const;
+};
+
+}  // namespace affctx

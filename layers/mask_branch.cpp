@@ -1,0 +1,52 @@
+#include "layers/mask_branch.h"
+
+namespace affctx {
+
+MaskBranch::MaskBranch(int c_in, const AffContextConfig& config, Rng& rng) {
+  const int c = config.mask_channels, f = config.mask_fine_channels;
+  const auto same3 = Conv2dOptions::square(1, 1);
+  using Init = ConvTranspose2d::Init;
+  reduce_ = std::make_unique<Conv2d>(c_in, c, 1, Conv2dOptions(), rng);
+  conv_a_ = std::make_unique<Conv2d>(c, c, 3, same3, rng);
+  const DeconvSpec& d1 = config.deconv1;
+  const DeconvSpec& d2 = config.deconv2;
+  const DeconvSpec& d3 = config.deconv3;
+  deconv1_ = std::make_unique<ConvTranspose2d>(c, c, d1.kernel, d1.stride, d1.pad, Init::kBilinear, rng);
+  conv_b1_ = std::make_unique<Conv2d>(c, c, 3, same3, rng);
+  conv_b2_ = std::make_unique<Conv2d>(c, c, 3, same3, rng);
+  deconv2_ = std::make_unique<ConvTranspose2d>(c, f, d2.kernel, d2.stride, d2.pad, Init::kBilinear, rng);
+  conv_c1_ = std::make_unique<Conv2d>(f, f, 3, same3, rng);
+  conv_c2_ = std::make_unique<Conv2d>(f, f, 3, same3, rng);
+  deconv3_ = std::make_unique<ConvTranspose2d>(f, f, d3.kernel, d3.stride, d3.pad, Init::kBilinear, rng);
+  classifier_ = std::make_unique<Conv2d>(f, kMaskClasses, 1, Conv2dOptions(), rng);
+  register_module("reduce", *reduce_);
+  register_module("conv_a", *conv_a_);
+  register_module("deconv1", *deconv1_);
+  register_module("conv_b1", *conv_b1_);
+  register_module("conv_b2", *conv_b2_);
+  if (config.attention) {
+    attention_ = std::make_unique<RegionAttention>(c, config.attention_alpha, rng);
+    register_module("attention", *attention_);
+  }
+  register_module("deconv2", *deconv2_);
+  register_module("conv_c1", *conv_c1_);
+  register_module("conv_c2", *conv_c2_);
+  register_module("deconv3", *deconv3_);
+  register_module("classifier", *classifier_);
+}
+
+Variable MaskBranch::forward(const Variable& roi_features) const {
+  Variable x = relu(reduce_->forward(roi_features));
+  x = relu(conv_a_->forward(x));
+  x = deconv1_->forward(x);                 // [F, c, attention_size, attention_size]
+  x = relu(conv_b1_->forward(x));
+  x = relu(conv_b2_->forward(x));
+  if (attention_) x = attention_->forward(x);
+  x = deconv2_->forward(x);
+  x = relu(conv_c1_->forward(x));
+  x = relu(conv_c2_->forward(x));
+  x = deconv3_->forward(x);                 // [F, f, mask_size, mask_size]
+  return classifier_->forward(x);
+}
+
+}  // namespace affctx
