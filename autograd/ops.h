@@ -39,14 +39,19 @@ template <typename T> Var<T> operator-(const Var<T>& a) { return neg(a); }
 
 // The shape both operands broadcast to (NumPy rules); throws ShapeError naming `op`.
 Shape broadcast_shapes(const Shape& a, const Shape& b, const char* op);
-// Sums `g` (of a broadcast shape) down to `shape`: the backward of broadcasting.
+// Sums `g` (of a broadcast shape) down to `shape`: the backward of broadcasting. Returns g itself (shared) when
+// the shapes are equal.
 template <typename T> TensorT<T> sum_to_shape(const TensorT<T>& g, const Shape& shape);
+// Repeats `t` along its broadcast axes to `shape` (which t must broadcast to): the forward of broadcasting.
+// Returns t itself (shared) when the shapes are equal.
+template <typename T> TensorT<T> broadcast_to(const TensorT<T>& t, const Shape& shape);
 
 // ---- reductions (ops_reduce.cpp) ----
 // Sum or mean of all elements: shape {}.
 template <typename T> Var<T> sum(const Var<T>& a);
 template <typename T> Var<T> mean(const Var<T>& a);
-// Along the given axes (negative allowed); keepdim keeps them as size 1.
+// Along the given axes (negative allowed, each at most once; an empty list reduces nothing, as in NumPy);
+// keepdim keeps them as size 1.
 template <typename T> Var<T> sum(const Var<T>& a, const std::vector<int>& axes, bool keepdim = false);
 template <typename T> Var<T> mean(const Var<T>& a, const std::vector<int>& axes, bool keepdim = false);
 
@@ -55,10 +60,11 @@ template <typename T> Var<T> reshape(const Var<T>& a, const Shape& shape);
 // out.shape[i] = a.shape[dims[i]]
 template <typename T> Var<T> permute(const Var<T>& a, const std::vector<int>& dims);
 template <typename T> Var<T> transpose(const Var<T>& a, int dim0, int dim1);
-// Elements start, start+step, ... < end along `axis` (end clamped to the size).
+// Elements start, start+step, ... < end along `axis`. Negative start/end count from the end (Python); start must
+// then lie in [0, size], end is clamped to [start, size], step >= 1. The result may be empty along `axis`.
 template <typename T> Var<T> slice(const Var<T>& a, int axis, int64_t start, int64_t end, int64_t step = 1);
 template <typename T> Var<T> concat(const std::vector<Var<T>>& parts, int axis);
-// Rows (entries along `axis`) picked by index, repeats allowed; backward scatter-adds.
+// Rows (entries along `axis`) picked by index, each in [0, size), repeats allowed; backward scatter-adds.
 template <typename T> Var<T> index_select(const Var<T>& a, int axis, const std::vector<int64_t>& indices);
 
 // ---- linear algebra (ops_matmul.cpp) ----

@@ -1,6 +1,7 @@
 #include "autograd/tensor.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <new>
 
@@ -8,6 +9,7 @@ namespace affctx {
 namespace {
 
 constexpr size_t kAlignment = 64;
+std::atomic<int64_t> g_live_bytes{0};
 
 template <typename T>
 std::shared_ptr<T> allocate(int64_t count) {
@@ -16,10 +18,16 @@ std::shared_ptr<T> allocate(int64_t count) {
   bytes = (bytes + kAlignment - 1) / kAlignment * kAlignment;
   void* p = std::aligned_alloc(kAlignment, bytes);
   if (!p) throw std::bad_alloc();
-  return std::shared_ptr<T>(static_cast<T*>(p), [](T* q) { std::free(q); });
+  g_live_bytes += static_cast<int64_t>(bytes);
+  return std::shared_ptr<T>(static_cast<T*>(p), [bytes](T* q) {
+    std::free(q);
+    g_live_bytes -= static_cast<int64_t>(bytes);
+  });
 }
 
 }  // namespace
+
+int64_t tensor_live_bytes() { return g_live_bytes.load(); }
 
 template <typename T>
 TensorT<T>::TensorT(const Shape& shape) : TensorT(shape, T(0)) {}

@@ -66,6 +66,10 @@ class TensorT {
   int64_t numel_ = 0;
 };
 
+// Bytes of tensor storage currently allocated (all scalar types, all threads). Lets tests prove that a training
+// step frees what it allocates.
+int64_t tensor_live_bytes();
+
 using Tensor = TensorT<float>;
 using TensorD = TensorT<double>;
 
