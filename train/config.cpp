@@ -270,26 +270,31 @@ struct Scalar;
 template <>
 struct Scalar<bool> {
   static constexpr const char* kind = "true or false";
+  static constexpr const char* plural = "true/false values";
   static std::string format(bool v) { return v ? "true" : "false"; }
 };
 template <>
 struct Scalar<int> {
   static constexpr const char* kind = "an integer";
+  static constexpr const char* plural = "integers";
   static std::string format(int v) { return std::to_string(v); }
 };
 template <>
 struct Scalar<int64_t> {
   static constexpr const char* kind = "an integer";
+  static constexpr const char* plural = "integers";
   static std::string format(int64_t v) { return std::to_string(v); }
 };
 template <>
 struct Scalar<double> {
   static constexpr const char* kind = "a number";
+  static constexpr const char* plural = "numbers";
   static std::string format(double v) { return format_double(v); }
 };
 template <>
 struct Scalar<std::string> {
   static constexpr const char* kind = "a string";
+  static constexpr const char* plural = "strings";
   static std::string format(const std::string& v) { return v; }
 };
 
@@ -326,7 +331,7 @@ template <typename E>
 struct Value<std::vector<E>> {
   static std::vector<E> parse(const ConfigNode& node, const std::string& key) {
     if (node.kind != Kind::Sequence)
-      fail_at(node, key, std::string("expected a list of ") + Scalar<E>::kind + " values, got " + describe(node));
+      fail_at(node, key, std::string("expected a list of ") + Scalar<E>::plural + ", got " + describe(node));
     std::vector<E> out;
     for (size_t i = 0; i < node.items.size(); ++i)
       out.push_back(parse_scalar<E>(node.items[i], key + "[" + std::to_string(i) + "]"));

@@ -1,0 +1,62 @@
+// Stop signals set the polled flag and the previous handlers come back; memory usage reads /proc.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <vector>
+
+#include "temp_dir.h"
+#include "train/memory.h"
+#include "train/signals.h"
+
+namespace affctx {
+namespace train {
+namespace {
+
+TEST(StopSignals, SigintAndSigtermRequestAStop) {
+  for (int signal_number : {SIGINT, SIGTERM}) {
+    StopSignalScope scope;
+    EXPECT_FALSE(stop_requested());
+    std::raise(signal_number);
+    EXPECT_TRUE(stop_requested());
+    EXPECT_EQ(stop_signal(), signal_number);
+    clear_stop_request();
+    EXPECT_FALSE(stop_requested());
+  }
+}
+
+TEST(StopSignals, PreviousHandlerIsRestoredAndScopesDoNotNest) {
+  struct sigaction before {};
+  sigaction(SIGTERM, nullptr, &before);
+  {
+    StopSignalScope scope;
+    EXPECT_THROW(StopSignalScope(), std::logic_error);
+    struct sigaction during {};
+    sigaction(SIGTERM, nullptr, &during);
+    EXPECT_NE(during.sa_handler, before.sa_handler);
+  }
+  struct sigaction after {};
+  sigaction(SIGTERM, nullptr, &after);
+  EXPECT_EQ(after.sa_handler, before.sa_handler);
+}
+
+TEST(Memory, ReadsCurrentAndPeakRss) {
+  const MemoryUsage before = memory_usage();
+  EXPECT_GT(before.rss_bytes, 0);
+  EXPECT_GE(before.peak_rss_bytes, before.rss_bytes);
+  // Touch 64 MiB: the peak must rise by most of it.
+  std::vector<char> block(64 << 20, 1);
+  const MemoryUsage after = memory_usage();
+  EXPECT_GT(after.peak_rss_bytes, before.peak_rss_bytes + (32 << 20)) << int(block[123]);
+}
+
+TEST(Memory, ParsesProcStatusText) {
+  const MemoryUsage usage = parse_proc_status("Name:\tx\nVmHWM:\t  2048 kB\nVmRSS:\t  1024 kB\n", "status");
+  EXPECT_EQ(usage.rss_bytes, 1024 * 1024);
+  EXPECT_EQ(usage.peak_rss_bytes, 2048 * 1024);
+  EXPECT_NE(error_of<std::runtime_error>([] { parse_proc_status("Name: x\n", "fake/status"); }).find("fake/status"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace train
+}  // namespace affctx
