@@ -211,19 +211,24 @@ void check_names_and_shapes(const std::vector<std::pair<std::string, Shape>>& ex
   throw WeightsMismatch(message.str(), std::move(problems));
 }
 
-WeightsFile load_parameters(const std::filesystem::path& path, const std::vector<NamedParameter>& params) {
-  WeightsFile contents = read_weights(path);
+void copy_into_parameters(const NamedTensors& tensors, const std::vector<NamedParameter>& params,
+                          const std::string& source) {
   std::vector<std::pair<std::string, Shape>> expected;
   for (const auto& [name, param] : params) expected.emplace_back(name, param.shape());
-  check_names_and_shapes(expected, contents.tensors, path.string());
+  check_names_and_shapes(expected, tensors, source);
   std::map<std::string, const Tensor*> by_name;
-  for (const auto& [name, tensor] : contents.tensors) by_name[name] = &tensor;
+  for (const auto& [name, tensor] : tensors) by_name[name] = &tensor;
   for (const auto& [name, param] : params) {
-    const Tensor& source = *by_name.at(name);
+    const Tensor& from = *by_name.at(name);
     Variable handle = param;  // shares the network's storage
     Tensor& target = handle.mutable_value();
-    std::copy(source.data(), source.data() + source.numel(), target.data());
+    std::copy(from.data(), from.data() + from.numel(), target.data());
   }
+}
+
+WeightsFile load_parameters(const std::filesystem::path& path, const std::vector<NamedParameter>& params) {
+  WeightsFile contents = read_weights(path);
+  copy_into_parameters(contents.tensors, params, path.string());
   return contents;
 }
 

@@ -53,6 +53,10 @@ WeightsFile read_weights(const std::filesystem::path& path);
 void check_names_and_shapes(const std::vector<std::pair<std::string, Shape>>& expected, const NamedTensors& found,
                             const std::string& source);
 
+// Checks `tensors` against `params` (every name and shape, all mismatches reported at once, `source` naming where
+// they came from) and copies them into the parameters in place.
+void copy_into_parameters(const NamedTensors& tensors, const std::vector<NamedParameter>& params,
+                          const std::string& source);
 // Reads `path` and copies its tensors into `params` (in place: handles held by the network stay valid), after
 // checking every name and shape. Returns the whole file (optimizer state and attributes included).
 WeightsFile load_parameters(const std::filesystem::path& path, const std::vector<NamedParameter>& params);

@@ -1,0 +1,167 @@
+#include "train/experiment.h"
+
+#include <limits>
+
+namespace affctx::train {
+namespace {
+
+constexpr double kHuge = std::numeric_limits<double>::max();
+
+DeconvSpec read_deconv(Config& c, const std::string& key, const DeconvSpec& fallback) {
+  const std::vector<int> v = c.get<std::vector<int>>(key, {fallback.kernel, fallback.stride, fallback.pad});
+  if (v.size() != 3 || v[0] < 1 || v[1] < 1 || v[2] < 0)
+    throw ConfigError(c.origin(key) + ": " + key + ": expected [kernel, stride, pad] with kernel, stride >= 1");
+  return {v[0], v[1], v[2]};
+}
+
+AffContextConfig read_model(Config& c) {
+  AffContextConfig m;
+  const std::string p = "model.";
+  m.attention = c.get<bool>(p + "attention", m.attention);
+  m.attribute = c.get<bool>(p + "attribute", m.attribute);
+  m.mask_loss = c.get<std::string>(p + "mask_loss", m.mask_loss, {"ce", "kl"});
+  m.multi = c.get<bool>(p + "multi", m.multi);
+  m.multi_ranks = c.get<int>(p + "multi_ranks", m.multi_ranks, 1, 9);
+  m.attention_alpha = c.get<std::string>(p + "attention_alpha", m.attention_alpha, {"scalar", "per_channel"});
+  m.backbone_width = c.get<double>(p + "backbone_width", m.backbone_width, 0.01, 4.0);
+  m.rpn_channels = c.get<int>(p + "rpn_channels", m.rpn_channels, 1, 8192);
+  m.anchor_scales = c.get<std::vector<double>>(p + "anchor_scales", m.anchor_scales);
+  m.anchor_ratios = c.get<std::vector<double>>(p + "anchor_ratios", m.anchor_ratios);
+  m.rpn_batch = c.get<int>(p + "rpn_batch", m.rpn_batch, 1, 100000);
+  m.rpn_fg_fraction = c.get<double>(p + "rpn_fg_fraction", m.rpn_fg_fraction, 0.0, 1.0);
+  m.rpn_positive_iou = c.get<double>(p + "rpn_positive_iou", m.rpn_positive_iou, 0.0, 1.0);
+  m.rpn_negative_iou = c.get<double>(p + "rpn_negative_iou", m.rpn_negative_iou, 0.0, 1.0);
+  m.rpn_pre_nms_train = c.get<int>(p + "rpn_pre_nms_train", m.rpn_pre_nms_train, 1, 1000000);
+  m.rpn_post_nms_train = c.get<int>(p + "rpn_post_nms_train", m.rpn_post_nms_train, 1, 1000000);
+  m.rpn_pre_nms_test = c.get<int>(p + "rpn_pre_nms_test", m.rpn_pre_nms_test, 1, 1000000);
+  m.rpn_post_nms_test = c.get<int>(p + "rpn_post_nms_test", m.rpn_post_nms_test, 1, 1000000);
+  m.rpn_nms = c.get<double>(p + "rpn_nms", m.rpn_nms, 0.0, 1.0);
+  m.rpn_min_size = c.get<double>(p + "rpn_min_size", m.rpn_min_size, 0.0, 10000.0);
+  m.rois_per_image = c.get<int>(p + "rois_per_image", m.rois_per_image, 1, 10000);
+  m.roi_fg_fraction = c.get<double>(p + "roi_fg_fraction", m.roi_fg_fraction, 0.0, 1.0);
+  m.roi_fg_iou = c.get<double>(p + "roi_fg_iou", m.roi_fg_iou, 0.0, 1.0);
+  m.roi_bg_iou_hi = c.get<double>(p + "roi_bg_iou_hi", m.roi_bg_iou_hi, 0.0, 1.0);
+  m.roi_bg_iou_lo = c.get<double>(p + "roi_bg_iou_lo", m.roi_bg_iou_lo, 0.0, 1.0);
+  m.roi_size = c.get<int>(p + "roi_size", m.roi_size, 1, 64);
+  m.roi_sampling_ratio = c.get<int>(p + "roi_sampling_ratio", m.roi_sampling_ratio, 0, 16);
+  m.roi_aligned = c.get<bool>(p + "roi_aligned", m.roi_aligned);
+  m.fc_dim = c.get<int>(p + "fc_dim", m.fc_dim, 1, 65536);
+  m.dropout = c.get<double>(p + "dropout", m.dropout, 0.0, 0.99);
+  m.class_specific_bbox = c.get<bool>(p + "class_specific_bbox", m.class_specific_bbox);
+  m.mask_channels = c.get<int>(p + "mask_channels", m.mask_channels, 8, 8192);
+  m.mask_fine_channels = c.get<int>(p + "mask_fine_channels", m.mask_fine_channels, 1, 8192);
+  m.deconv1 = read_deconv(c, p + "deconv1", m.deconv1);
+  m.deconv2 = read_deconv(c, p + "deconv2", m.deconv2);
+  m.deconv3 = read_deconv(c, p + "deconv3", m.deconv3);
+  m.w_rpn_cls = c.get<double>(p + "w_rpn_cls", m.w_rpn_cls, 0.0, kHuge);
+  m.w_rpn_bbox = c.get<double>(p + "w_rpn_bbox", m.w_rpn_bbox, 0.0, kHuge);
+  m.rpn_sigma = c.get<double>(p + "rpn_sigma", m.rpn_sigma, 1e-6, kHuge);
+  m.w_cls = c.get<double>(p + "w_cls", m.w_cls, 0.0, kHuge);
+  m.w_bbox = c.get<double>(p + "w_bbox", m.w_bbox, 0.0, kHuge);
+  m.w_attribute = c.get<double>(p + "w_attribute", m.w_attribute, 0.0, kHuge);
+  m.w_mask = c.get<double>(p + "w_mask", m.w_mask, 0.0, kHuge);
+  m.test_nms = c.get<double>(p + "test_nms", m.test_nms, 0.0, 1.0);
+  m.score_threshold = c.get<double>(p + "score_threshold", m.score_threshold, 0.0, 1.0);
+  m.keep_top = c.get<int>(p + "keep_top", m.keep_top, 0, 1000);
+  m.max_detections = c.get<int>(p + "max_detections", m.max_detections, 1, 1000);
+  try {
+    m.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(std::string("model: ") + e.what());
+  }
+  return m;
+}
+
+datasets::DatasetOptions read_data(Config& c, const std::filesystem::path& config_path) {
+  datasets::DatasetOptions d;
+  c.get<std::string>("data.kind", "umd", {"umd"});
+  d.root = c.get<std::string>("data.root");
+  d.split.name = c.get<std::string>("data.split", "category", {"category", "instance", "novel", "image"});
+  d.split.image_test_fraction = c.get<double>("data.image_test_fraction", 0.3, 0.0, 1.0);
+  d.split.image_seed = static_cast<uint64_t>(c.get<int64_t>("data.split_seed", 0, 0, std::numeric_limits<int64_t>::max()));
+  d.preprocess.depth_mode =
+      datasets::parse_depth_mode(c.get<std::string>("data.depth_mode", "minmax", {"minmax", "fixed"}));
+  const std::vector<double> range = c.get<std::vector<double>>("data.depth_range_mm", {400.0, 1400.0});
+  if (range.size() != 2 || !(range[0] < range[1]))
+    throw ConfigError(c.origin("data.depth_range_mm") + ": data.depth_range_mm: expected [near, far] with near < far");
+  d.preprocess.fixed_min_mm = static_cast<float>(range[0]);
+  d.preprocess.fixed_max_mm = static_cast<float>(range[1]);
+  d.preprocess.shorter_side = c.get<int>("data.shorter_side", 600, 16, 4096);
+  d.preprocess.max_side = c.get<int>("data.max_side", 1000, 16, 8192);
+  d.flip = c.get<bool>("data.flip", true);
+  d.skip_bad = c.get<bool>("data.skip_bad", false);
+  d.cache_dir = c.get<std::string>("data.cache_dir", "");
+  (void)config_path;
+  return d;
+}
+
+}  // namespace
+
+Experiment read_experiment(Config& c, const std::filesystem::path& config_path) {
+  Experiment e;
+  e.config_path = config_path;
+  e.name = config_path.stem().string();
+  e.data = read_data(c, config_path);
+  e.prefetch = c.get<int>("data.prefetch", 4, 1, 256);
+  e.model = read_model(c);
+
+  SolverSpec& s = e.solver;
+  s.lr = c.get<double>("solver.lr", s.lr, 0.0, 10.0);
+  s.momentum = c.get<double>("solver.momentum", s.momentum, 0.0, 0.999);
+  s.weight_decay = c.get<double>("solver.weight_decay", s.weight_decay, 0.0, 1.0);
+  s.epochs = c.get<int>("solver.epochs", s.epochs, 1, 100000);
+  s.iterations = c.get<int64_t>("solver.iterations", s.iterations, 0, std::numeric_limits<int64_t>::max());
+  s.lr_step_epochs = c.get<double>("solver.lr_step_epochs", s.lr_step_epochs, 0.0, 100000.0);
+  s.lr_gamma = c.get<double>("solver.lr_gamma", s.lr_gamma, 1e-6, 1.0);
+  s.warmup_iterations = c.get<int64_t>("solver.warmup_iterations", s.warmup_iterations, 0, 100000000);
+  s.clip_grad_norm = c.get<double>("solver.clip_grad_norm", s.clip_grad_norm, 0.0, kHuge);
+  s.bias_lr_mult = c.get<double>("solver.bias_lr_mult", s.bias_lr_mult, 0.0, 100.0);
+  for (const std::string& prefix : c.subkeys("solver.lr_mult"))
+    s.lr_mult.emplace_back(prefix, c.get<double>("solver.lr_mult." + prefix, 1.0, 0.0, 100.0));
+
+  e.seed = static_cast<uint64_t>(c.get<int64_t>("seed", 1, 0, std::numeric_limits<int64_t>::max()));
+  const std::string out = c.get<std::string>("output_dir", "");
+  e.output_dir = out.empty() ? std::filesystem::path("runs") / e.name : std::filesystem::path(out);
+  e.checkpoint_interval = c.get<int>("checkpoint.interval", 1000, 1, 100000000);
+  e.keep_last = c.get<int>("checkpoint.keep_last", 3, 1, 1000);
+  e.log_interval = c.get<int>("log.interval", 20, 1, 100000000);
+  e.eval.side = c.get<std::string>("eval.side", "test", {"test", "train"});
+  e.eval.limit = c.get<int>("eval.limit", 0, 0, 100000000);
+  e.eval.overlays = c.get<int>("eval.overlays", 8, 0, 100000);
+  c.check_unused();
+  e.resolved_yaml = c.resolved_yaml();
+  return e;
+}
+
+Experiment load_experiment(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+  Config config = Config::load(path, overrides);
+  return read_experiment(config, path);
+}
+
+std::vector<ParamGroupRule> parameter_rules(const SolverSpec& solver, const std::vector<NamedParameter>& params) {
+  std::vector<ParamGroupRule> rules;
+  for (const auto& [prefix, mult] : solver.lr_mult) rules.push_back({prefix, static_cast<float>(mult), 1.0f});
+  auto group_mult = [&](const std::string& name) {
+    size_t best = 0;
+    float mult = 1.0f;
+    bool found = false;
+    for (const auto& r : rules) {
+      const bool match = name == r.prefix || name.rfind(r.prefix + ".", 0) == 0;
+      if (match && (!found || r.prefix.size() > best)) {
+        best = r.prefix.size();
+        mult = r.lr_mult;
+        found = true;
+      }
+    }
+    return mult;
+  };
+  std::vector<ParamGroupRule> out = rules;
+  const std::string suffix = ".bias";
+  for (const auto& [name, var] : params) {
+    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
+      out.push_back({name, group_mult(name) * static_cast<float>(solver.bias_lr_mult), 0.0f});
+  }
+  return out;
+}
+
+}  // namespace affctx::train

@@ -1,0 +1,64 @@
+// An experiment: everything one YAML config file (with its bases and --set overrides) says about a run, read into
+// the typed options of each library. Reading is the only place that knows the config schema; every key it does
+// not read is reported by Config::check_unused() with its file and line.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "datasets/umd_dataset.h"
+#include "layers/affcontext_config.h"
+#include "train/config.h"
+#include "train/sgd.h"
+
+namespace affctx::train {
+
+struct SolverSpec {
+  double lr = 0.001;
+  double momentum = 0.9;
+  double weight_decay = 0.0005;
+  int epochs = 5;
+  int64_t iterations = 0;  // > 0 overrides epochs
+  double lr_step_epochs = 2;
+  double lr_gamma = 0.1;
+  int64_t warmup_iterations = 0;
+  double clip_grad_norm = 0;
+  double bias_lr_mult = 2;
+  std::vector<std::pair<std::string, double>> lr_mult;  // name prefix -> multiplier
+};
+
+struct EvalSpec {
+  std::string side = "test";
+  int limit = 0;
+  int overlays = 8;
+};
+
+struct Experiment {
+  std::string name;              // the config file's stem ("affcontext_cpu")
+  std::filesystem::path config_path;
+  datasets::DatasetOptions data; // side is set by the user of the options (train for training)
+  int prefetch = 4;
+  AffContextConfig model;
+  SolverSpec solver;
+  uint64_t seed = 1;
+  std::filesystem::path output_dir;
+  int checkpoint_interval = 1000;
+  int keep_last = 3;
+  int log_interval = 20;
+  EvalSpec eval;
+  std::string resolved_yaml;     // the fully resolved config, written beside the run's outputs
+};
+
+// Reads every key of the schema from `config` (defaults for the absent ones), then check_unused(). Throws
+// ConfigError naming the key, file and line of the first bad value, or listing every unknown key.
+Experiment read_experiment(Config& config, const std::filesystem::path& config_path);
+
+// Loads `path` with `overrides` ("solver.lr=0.0005") and reads it.
+Experiment load_experiment(const std::filesystem::path& path, const std::vector<std::string>& overrides = {});
+
+// The SGD parameter-group rules of the solver for these parameters: the lr_mult prefixes, and for every bias
+// the Caffe convention of the public code (bias_lr_mult times its group's rate, no weight decay).
+std::vector<ParamGroupRule> parameter_rules(const SolverSpec& solver, const std::vector<NamedParameter>& params);
+
+}  // namespace affctx::train

@@ -1,0 +1,38 @@
+// The training loop of `affctx train`: one image per iteration (the paper's batch), SGD with the solver's
+// schedule, checkpoints every N iterations and at the end (atomic, last K kept), a per-iteration loss CSV and a
+// loss-curve PNG, progress on the terminal, and a clean stop on SIGINT/SIGTERM. A resumed run continues from the
+// newest readable checkpoint and gives the same losses as an uninterrupted one: the data order of every epoch is
+// a function of (seed, epoch), and the sampling RNG's state travels in the checkpoint.
+#pragma once
+
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "train/experiment.h"
+
+namespace affctx::train {
+
+struct TrainOptions {
+  bool resume = false;
+  int64_t stop_after = 0;    // > 0: stop (with a checkpoint) after this many iterations of this invocation
+  std::ostream* log = nullptr;  // progress and messages; nullptr = std::cout
+};
+
+struct TrainResult {
+  int64_t iterations = 0;       // total iterations done (including those before a resume)
+  int64_t total_iterations = 0;  // of the schedule
+  bool finished = false;        // the schedule ran to its end (not stopped by a signal or stop_after)
+  double seconds = 0;           // wall time of this invocation
+  double images_per_second = 0;
+  int64_t peak_rss_bytes = 0;
+  std::vector<std::pair<std::string, double>> last_losses;  // running means at the end
+  std::filesystem::path weights;  // the exported final weights (only when finished)
+};
+
+// Runs (or resumes) the experiment into experiment.output_dir. Throws std::runtime_error with the loss term and
+// iteration when a loss becomes NaN or infinite; the last good checkpoint stays.
+TrainResult run_training(const Experiment& experiment, const TrainOptions& options);
+
+}  // namespace affctx::train
