@@ -120,25 +120,30 @@ template <typename T> Var<T> max_pool2d(const Var<T>& x, const Pool2dOptions& op
 template <typename T> Var<T> softmax(const Var<T>& a, int axis);
 template <typename T> Var<T> log_softmax(const Var<T>& a, int axis);
 // Inverted dropout: in training, zeroes each element with probability p and scales the rest by 1/(1-p);
-// identity otherwise.
+// identity otherwise (returns `a` itself, drawing nothing from rng). p must be in [0, 1).
 template <typename T> Var<T> dropout(const Var<T>& a, double p, bool training, Rng& rng);
 
 // ---- losses (ops_loss.cpp); each returns a scalar (shape {}) ----
-// logits: [N, C] or [N, C, H, W]; labels: one per element of logits without the class axis (N or N*H*W, in
-// row-major order), each in [0, C) or == ignore_label. Mean over the non-ignored elements (0 when all ignored).
+// Gradients flow to the logits / predictions only: targets, labels and weights are constants. A label out of
+// range or a negative / non-finite soft target throws std::invalid_argument naming the op and the position.
+// logits: [N, C] or [N, C, H, W] (any [N, C, ...]); labels: one per element of logits without the class axis
+// (N or N*H*W, in row-major order), each in [0, C) or == ignore_label. Mean over the non-ignored elements (0 when
+// all ignored, with a zero gradient).
 template <typename T> Var<T> softmax_cross_entropy(const Var<T>& logits, const std::vector<int>& labels,
                                                    int ignore_label = -1);
 // Cross-entropy to a target distribution along `axis` (target: same shape as logits, each slice sums to 1, or
-// to 0 for an ignored element): -sum target * log_softmax(logits), mean over elements whose target sums > 0.
+// to 0 for an ignored element): -sum target * log_softmax(logits), mean over elements whose target sums > 0
+// (0 when none does).
 template <typename T> Var<T> soft_cross_entropy(const Var<T>& logits, const TensorT<T>& target, int axis = 1);
 // KL(target || softmax(logits)) = soft_cross_entropy - entropy(target), same normalisation.
 template <typename T> Var<T> kl_div(const Var<T>& logits, const TensorT<T>& target, int axis = 1);
 // Binary cross-entropy with logits, stable form max(x,0) - x*t + log(1+exp(-|x|)), times per-element weights
-// (undefined = 1), summed and divided by `normalizer` (<= 0 means the number of elements).
+// (undefined = 1; same shape as logits), summed and divided by `normalizer` (<= 0 means the number of elements).
 template <typename T> Var<T> bce_with_logits(const Var<T>& logits, const TensorT<T>& targets,
                                              const TensorT<T>& weights = TensorT<T>(), double normalizer = 0);
 // Fast R-CNN smooth-L1: d = inside_w * (pred - target); l = 0.5 (sigma d)^2 if |d| < 1/sigma^2 else
-// |d| - 0.5/sigma^2; sum(outside_w * l) / normalizer (<= 0 means 1). Undefined weights are 1.
+// |d| - 0.5/sigma^2; sum(outside_w * l) / normalizer (<= 0 means 1). Undefined weights are 1; defined ones
+// have pred's shape. sigma must be > 0.
 template <typename T> Var<T> smooth_l1(const Var<T>& pred, const TensorT<T>& target, double sigma,
                                        const TensorT<T>& inside_w = TensorT<T>(),
                                        const TensorT<T>& outside_w = TensorT<T>(), double normalizer = 1);
