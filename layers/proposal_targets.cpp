@@ -1,0 +1,78 @@
+#include "layers/proposal_targets.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "layers/sampling.h"
+
+namespace affctx {
+
+ProposalTargets sample_rois(const std::vector<Box>& proposals, const std::vector<Box>& gt_boxes,
+                            const ProposalTargetOptions& options, Rng& rng) {
+  if (options.rois_per_image <= 0)
+    throw std::invalid_argument("sample_rois: rois_per_image must be positive, got " +
+                                std::to_string(options.rois_per_image));
+  std::vector<Box> candidates = proposals;
+  candidates.insert(candidates.end(), gt_boxes.begin(), gt_boxes.end());
+
+  const Eigen::MatrixXf iou = box_iou(candidates, gt_boxes);  // [P+G, G]
+  std::vector<int> assignment(candidates.size(), -1);
+  std::vector<float> best_iou(candidates.size(), 0.0f);
+  std::vector<int> fg_pool, bg_pool;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    if (!gt_boxes.empty()) best_iou[i] = iou.row(i).maxCoeff(&assignment[i]);
+    if (!gt_boxes.empty() && best_iou[i] >= options.fg_iou) fg_pool.push_back(static_cast<int>(i));
+    else if (best_iou[i] < options.bg_iou_hi && best_iou[i] >= options.bg_iou_lo) bg_pool.push_back(static_cast<int>(i));
+  }
+
+  const int rois = options.rois_per_image;
+  const int fg_share = static_cast<int>(std::round(options.fg_fraction * rois));
+  std::vector<int> fg, bg;
+  if (!fg_pool.empty() && !bg_pool.empty()) {
+    fg = sample_without_replacement(fg_pool, std::min<int>(fg_share, static_cast<int>(fg_pool.size())), rng);
+    const int bg_count = rois - static_cast<int>(fg.size());
+    bg = static_cast<int>(bg_pool.size()) >= bg_count ? sample_without_replacement(bg_pool, bg_count, rng)
+                                                       : sample_with_replacement(bg_pool, bg_count, rng);
+  } else if (!fg_pool.empty()) {
+    fg = static_cast<int>(fg_pool.size()) >= rois ? sample_without_replacement(fg_pool, rois, rng)
+                                                  : sample_with_replacement(fg_pool, rois, rng);
+  } else if (!bg_pool.empty()) {
+    bg = static_cast<int>(bg_pool.size()) >= rois ? sample_without_replacement(bg_pool, rois, rng)
+                                                  : sample_with_replacement(bg_pool, rois, rng);
+  }
+
+  ProposalTargets t;
+  t.num_fg = static_cast<int>(fg.size());
+  const int64_t r = static_cast<int64_t>(fg.size() + bg.size());
+  t.bbox_targets = Tensor({r, 8});
+  t.bbox_inside_weights = Tensor({r, 8});
+  t.bbox_outside_weights = Tensor({r, 8});
+  t.bbox_targets_agnostic = Tensor({r, 4});
+  t.bbox_inside_weights_agnostic = Tensor({r, 4});
+  t.bbox_outside_weights_agnostic = Tensor({r, 4});
+  for (int i : fg) {
+    const int64_t row = static_cast<int64_t>(t.rois.size());
+    const int g = assignment[i];
+    t.rois.push_back(candidates[i]);
+    t.labels.push_back(1);
+    t.gt_index.push_back(g);
+    const BoxDelta d = options.normalization.normalize(encode_box(candidates[i], gt_boxes[g]));
+    for (int c = 0; c < 4; ++c) {
+      t.bbox_targets[row * 8 + 4 + c] = d[c];
+      t.bbox_inside_weights[row * 8 + 4 + c] = 1.0f;
+      t.bbox_outside_weights[row * 8 + 4 + c] = 1.0f;
+      t.bbox_targets_agnostic[row * 4 + c] = d[c];
+      t.bbox_inside_weights_agnostic[row * 4 + c] = 1.0f;
+      t.bbox_outside_weights_agnostic[row * 4 + c] = 1.0f;
+    }
+  }
+  for (int i : bg) {
+    t.rois.push_back(candidates[i]);
+    t.labels.push_back(0);
+    t.gt_index.push_back(-1);
+  }
+  return t;
+}
+
+}  // namespace affctx

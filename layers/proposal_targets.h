@@ -1,0 +1,49 @@
+// Second-stage training targets (py-faster-rcnn's proposal_target_layer, category-agnostic): samples the RoIs the
+// detection and mask heads train on and gives each its objectness label, box-regression target and, for
+// foreground RoIs, the gt box it belongs to (for the attribute and mask targets).
+//
+// The RoIs are foreground first, then background; there are always exactly rois_per_image of them when any
+// candidate exists. When foreground or background runs short, the sampling follows py-faster-rcnn's later
+// (tf-faster-rcnn) rule: foreground takes min(its share, what exists), background fills the rest, drawn with
+// replacement if too few exist; with no background at all the foreground fills the batch (with replacement if
+// needed), and with no foreground the background does.
+#pragma once
+
+#include <vector>
+
+#include "autograd/random.h"
+#include "autograd/tensor.h"
+#include "layers/boxes.h"
+
+namespace affctx {
+
+struct ProposalTargetOptions {
+  int rois_per_image = 36;
+  float fg_fraction = 0.25f;
+  float fg_iou = 0.5f;    // best IoU >= this: foreground (object)
+  float bg_iou_hi = 0.5f; // background: best IoU in [bg_iou_lo, bg_iou_hi)
+  float bg_iou_lo = 0.0f;
+  BoxNormalization normalization;  // regression targets are normalised by (0,0,0,0) / (0.1,0.1,0.2,0.2)
+};
+
+struct ProposalTargets {
+  std::vector<Box> rois;      // [R], foreground first
+  std::vector<int> labels;    // [R]: 1 object, 0 background
+  std::vector<int> gt_index;  // [R]: index into gt_boxes of a foreground RoI's box, -1 for background
+  int num_fg = 0;             // rois[0, num_fg) are foreground
+  // Class-specific layout of the public code: 2 classes x 4, the object's deltas in columns 4..7.
+  Tensor bbox_targets;          // [R, 8], normalised deltas; 0 for background and in the background columns
+  Tensor bbox_inside_weights;   // [R, 8]: 1 in columns 4..7 of foreground RoIs
+  Tensor bbox_outside_weights;  // [R, 8]: equal to the inside weights (py-faster-rcnn)
+  // Class-agnostic layout: the same deltas in 4 columns.
+  Tensor bbox_targets_agnostic;         // [R, 4]
+  Tensor bbox_inside_weights_agnostic;  // [R, 4]: 1 for foreground RoIs
+  Tensor bbox_outside_weights_agnostic; // [R, 4]
+};
+
+// proposals: the RPN's boxes; gt_boxes: the image's object boxes (appended to the candidates, so every gt box can
+// be sampled as a foreground RoI). Returns no RoIs only when there are neither proposals nor gt boxes.
+ProposalTargets sample_rois(const std::vector<Box>& proposals, const std::vector<Box>& gt_boxes,
+                            const ProposalTargetOptions& options, Rng& rng);
+
+}  // namespace affctx
