@@ -69,7 +69,7 @@ function(affctx_library name folder)
 endfunction()
 
 affctx_library(affctx_autograd autograd Eigen3::Eigen OpenMP::OpenMP_CXX)
-affctx_library(affctx_layers layers affctx_autograd)
+affctx_library(affctx_layers layers affctx_autograd ${OpenCV_LIBS})
 affctx_library(affctx_datasets datasets affctx_layers ${OpenCV_LIBS} PkgConfig::MATIO
                HDF5::HDF5 Threads::Threads)
 affctx_library(affctx_train train affctx_layers affctx_datasets yaml-cpp ${OpenCV_LIBS} HDF5::HDF5)
