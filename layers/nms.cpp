@@ -39,16 +39,31 @@ std::vector<int> nms(const std::vector<Box>& boxes, const std::vector<float>& sc
     throw std::invalid_argument("nms: " + std::to_string(boxes.size()) + " boxes but " +
                                 std::to_string(scores.size()) + " scores");
   const std::vector<int> order = top_n_by_score(scores, -1);
-  std::vector<char> suppressed(boxes.size(), 0);
+  // Boxes gathered in score order into flat arrays with their areas: the inner loop is the whole cost
+  // (up to 12000 x 2000 pairs for the RPN) and vectorises over these.
+  const size_t n = order.size();
+  std::vector<float> x1(n), y1(n), x2(n), y2(n), area(n);
+  for (size_t k = 0; k < n; ++k) {
+    const Box& b = boxes[order[k]];
+    x1[k] = b[0];
+    y1[k] = b[1];
+    x2[k] = b[2];
+    y2[k] = b[3];
+    area[k] = box_width(b) > 0 && box_height(b) > 0 ? box_area(b) : 0.0f;
+  }
+  std::vector<char> suppressed(n, 0);
   std::vector<int> keep;
-  for (size_t oi = 0; oi < order.size(); ++oi) {
+  for (size_t i = 0; i < n; ++i) {
     if (max_keep >= 0 && static_cast<int>(keep.size()) >= max_keep) break;
-    const int i = order[oi];
     if (suppressed[i]) continue;
-    keep.push_back(i);
-    for (size_t oj = oi + 1; oj < order.size(); ++oj) {
-      const int j = order[oj];
-      if (!suppressed[j] && box_iou(boxes[i], boxes[j]) > iou_threshold) suppressed[j] = 1;
+    keep.push_back(order[i]);
+    if (area[i] <= 0) continue;  // a degenerate box overlaps nothing (box_iou's rule)
+    for (size_t j = i + 1; j < n; ++j) {
+      const float iw = std::min(x2[i], x2[j]) - std::max(x1[i], x1[j]) + 1.0f;
+      const float ih = std::min(y2[i], y2[j]) - std::max(y1[i], y1[j]) + 1.0f;
+      const float inter = std::max(iw, 0.0f) * std::max(ih, 0.0f);
+      // IoU > t  <=>  inter > t * union, without a division; a degenerate j has area 0 and inter 0.
+      if (inter > iou_threshold * (area[i] + area[j] - inter) && area[j] > 0) suppressed[j] = 1;
     }
   }
   return keep;

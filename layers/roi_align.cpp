@@ -121,20 +121,24 @@ void roi_align_backward_kernel(const T* grad_out, int channels, int height, int 
                                const RoIAlignOptions& options, T* grad_features) {
   const int64_t bins = static_cast<int64_t>(options.pooled_height) * options.pooled_width;
   const int64_t plane = static_cast<int64_t>(height) * width;
-  std::fill(grad_features, grad_features + channels * plane, T(0));
-  for (int r = 0; r < num_rois; ++r) {
-    int per_bin = 0;
-    const std::vector<BilinearTap<T>> taps = roi_taps(rois + 4 * r, height, width, options, per_bin);
-    // Bins of one RoI (and different RoIs) scatter into the same pixels; a channel's plane belongs to one thread.
+  // The taps of every RoI up front (R * bins * samples entries), so one parallel region covers all RoIs.
+  std::vector<std::vector<BilinearTap<T>>> taps(num_rois);
+  std::vector<int> per_bin(num_rois, 0);
+  for (int r = 0; r < num_rois; ++r) taps[r] = roi_taps(rois + 4 * r, height, width, options, per_bin[r]);
+  // Bins of one RoI and of different RoIs scatter into the same pixels, so threads split the channels: each
+  // channel's gradient plane is written by one thread only.
 #pragma omp parallel for schedule(static)
-    for (int c = 0; c < channels; ++c) {
-      T* gf = grad_features + c * plane;
+  for (int c = 0; c < channels; ++c) {
+    T* gf = grad_features + c * plane;
+    std::fill(gf, gf + plane, T(0));
+    for (int r = 0; r < num_rois; ++r) {
       const T* go = grad_out + (static_cast<int64_t>(r) * channels + c) * bins;
+      const int n = per_bin[r];
       for (int64_t b = 0; b < bins; ++b) {
         const T g = go[b];
         if (g == T(0)) continue;
-        for (int s = 0; s < per_bin; ++s) {
-          const BilinearTap<T>& t = taps[b * per_bin + s];
+        for (int s = 0; s < n; ++s) {
+          const BilinearTap<T>& t = taps[r][b * n + s];
           for (int k = 0; k < 4; ++k) gf[t.offset[k]] += g * t.weight[k];
         }
       }

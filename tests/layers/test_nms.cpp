@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "autograd/random.h"
 #include "layers/nms.h"
 
 namespace affctx {
@@ -32,6 +33,30 @@ TEST(Nms, TopNOrdersByScoreAndPutsNaNLast) {
   EXPECT_EQ(top_n_by_score(scores, 3), (std::vector<int>{2, 4, 0}));
   EXPECT_EQ(top_n_by_score(scores, -1), (std::vector<int>{2, 4, 0, 3, 1}));
   EXPECT_EQ(top_n_by_score(scores, 10).size(), 5u);
+}
+
+// The textbook algorithm, written with box_iou, for comparison with the vectorised one.
+std::vector<int> reference_nms(const std::vector<Box>& boxes, const std::vector<float>& scores, float threshold) {
+  std::vector<int> keep;
+  for (int i : top_n_by_score(scores, -1)) {
+    bool overlaps = false;
+    for (int k : keep) overlaps |= box_iou(boxes[i], boxes[k]) > threshold;
+    if (!overlaps) keep.push_back(i);
+  }
+  return keep;
+}
+
+TEST(Nms, MatchesReferenceOnRandomBoxes) {
+  Rng rng(9);
+  std::vector<Box> boxes;
+  std::vector<float> scores;
+  for (int i = 0; i < 400; ++i) {
+    const float x = static_cast<float>(rng.uniform(0, 200)), y = static_cast<float>(rng.uniform(0, 200));
+    const float w = static_cast<float>(rng.uniform(-2, 60)), h = static_cast<float>(rng.uniform(1, 60));
+    boxes.push_back({x, y, x + w, y + h});  // a few degenerate (w < -1)
+    scores.push_back(static_cast<float>(rng.uniform()));
+  }
+  for (float t : {0.3f, 0.5f, 0.7f}) EXPECT_EQ(nms(boxes, scores, t), reference_nms(boxes, scores, t)) << t;
 }
 
 TEST(Nms, RejectsMismatchedScores) {
