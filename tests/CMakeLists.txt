@@ -20,6 +20,9 @@ affctx_test(layers affctx_layers)
 affctx_test(datasets affctx_datasets)
 affctx_test(train affctx_train affctx_datasets)
 affctx_test(eval affctx_eval)
+if(TARGET test_eval)  # the command tests run the built `affctx wfb` and `affctx tables`
+  add_dependencies(test_eval affctx)
+endif()
 affctx_test(arm affctx_arm)
 
 if(AFFCTX_BUILD_BENCHMARKS)

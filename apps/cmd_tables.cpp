@@ -1,0 +1,50 @@
+// `affctx tables --runs DIR... [--format md|latex]`: the paper's three vision tables with the published rows
+// above the rows of the given evaluated runs (DIR/eval/scores.json, see eval/report.h).
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "apps/command.h"
+#include "eval/tables.h"
+
+namespace affctx::apps {
+namespace {
+
+// The published numbers travel with the binary: next to it in a build tree, in ../share in an install, or where
+// `make install` put them.
+std::vector<std::filesystem::path> data_dir_candidates() {
+  std::vector<std::filesystem::path> dirs;
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    dirs.push_back(exe.parent_path() / "share" / "affctx" / "data");
+    dirs.push_back(exe.parent_path().parent_path() / "share" / "affctx" / "data");
+  }
+  dirs.push_back(std::filesystem::path(AFFCTX_INSTALLED_DATA_DIR) / "data");
+  return dirs;
+}
+
+struct TablesOptions {
+  std::vector<std::string> runs;
+  std::string format = "md";
+  std::string data_dir;
+};
+
+Registration reg("tables", "regenerate the paper's three vision tables from evaluated runs", [](CLI::App& sub) {
+  auto opt = std::make_shared<TablesOptions>();
+  sub.add_option("--runs", opt->runs, "evaluated run folders (each holding eval/scores.json)")->required();
+  sub.add_option("--format", opt->format, "md or latex")->check(CLI::IsMember({"md", "markdown", "latex"}));
+  sub.add_option("--data-dir", opt->data_dir, "folder holding paper_tables.csv (default: installed with affctx)");
+  sub.callback([opt] {
+    const auto format = eval::parse_table_format(opt->format);
+    const std::filesystem::path data_dir =
+        opt->data_dir.empty() ? eval::find_data_dir(data_dir_candidates()) : std::filesystem::path(opt->data_dir);
+    const auto published = eval::read_paper_tables(data_dir / "paper_tables.csv");
+    std::vector<eval::EvaluatedRun> runs;
+    for (const auto& dir : opt->runs) runs.push_back(eval::read_evaluated_run(dir));
+    std::cout << eval::render_tables(published, runs, format);
+  });
+});
+
+}  // namespace
+}  // namespace affctx::apps
