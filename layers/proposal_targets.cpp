@@ -1,5 +1,6 @@
 #include "layers/proposal_targets.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -73,6 +74,37 @@ ProposalTargets sample_rois(const std::vector<Box>& proposals, const std::vector
     t.gt_index.push_back(-1);
   }
   return t;
+}
+
+std::vector<Box> foreground_rois(const ProposalTargets& targets) {
+  return std::vector<Box>(targets.rois.begin(), targets.rois.begin() + targets.num_fg);
+}
+
+std::vector<Box> foreground_gt_boxes(const ProposalTargets& targets, const std::vector<Box>& gt_boxes) {
+  std::vector<Box> boxes;
+  boxes.reserve(targets.num_fg);
+  for (int i = 0; i < targets.num_fg; ++i) {
+    const int g = targets.gt_index[i];
+    if (g < 0 || static_cast<size_t>(g) >= gt_boxes.size())
+      throw std::invalid_argument("foreground_gt_boxes: RoI " + std::to_string(i) + " refers to gt box " +
+                                  std::to_string(g) + " of " + std::to_string(gt_boxes.size()));
+    boxes.push_back(gt_boxes[g]);
+  }
+  return boxes;
+}
+
+Tensor gather_foreground_rows(const ProposalTargets& targets, const Tensor& per_gt) {
+  check_shape(per_gt.dim() == 2, "gather_foreground_rows", "per_gt " + shape_str(per_gt.shape()) + " must be [G, K]");
+  const int64_t k = per_gt.size(1);
+  Tensor out({static_cast<int64_t>(targets.num_fg), k});
+  for (int i = 0; i < targets.num_fg; ++i) {
+    const int g = targets.gt_index[i];
+    check_shape(g >= 0 && g < per_gt.size(0), "gather_foreground_rows",
+                "RoI " + std::to_string(i) + " refers to gt " + std::to_string(g) + " but per_gt is " +
+                    shape_str(per_gt.shape()));
+    std::copy(per_gt.data() + g * k, per_gt.data() + (g + 1) * k, out.data() + static_cast<int64_t>(i) * k);
+  }
+  return out;
 }
 
 }  // namespace affctx

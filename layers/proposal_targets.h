@@ -46,4 +46,11 @@ struct ProposalTargets {
 ProposalTargets sample_rois(const std::vector<Box>& proposals, const std::vector<Box>& gt_boxes,
                             const ProposalTargetOptions& options, Rng& rng);
 
+// The foreground RoIs (rois[0, num_fg)) and, for each, the gt box it belongs to: the inputs of the mask targets.
+std::vector<Box> foreground_rois(const ProposalTargets& targets);
+std::vector<Box> foreground_gt_boxes(const ProposalTargets& targets, const std::vector<Box>& gt_boxes);
+// Per-gt rows [G, K] (e.g. the 7 affordance attributes of each object) gathered for the foreground RoIs:
+// [num_fg, K], row i = per_gt[gt_index[i]]: the attribute head's targets.
+Tensor gather_foreground_rows(const ProposalTargets& targets, const Tensor& per_gt);
+
 }  // namespace affctx

@@ -10,8 +10,8 @@
 namespace affctx {
 
 struct ProposalOptions {
-  int pre_nms_top_n = 12000;  // highest-scoring boxes kept before NMS
-  int post_nms_top_n = 2000;  // kept after NMS
+  int pre_nms_top_n = 12000;  // highest-scoring boxes kept before NMS (< 0: all)
+  int post_nms_top_n = 2000;  // kept after NMS (< 0: all)
   float nms_threshold = 0.7f;
   float min_size = 16.0f;     // in pixels of the original image; multiplied by image_scale
   static ProposalOptions training() { return {12000, 2000, 0.7f, 16.0f}; }

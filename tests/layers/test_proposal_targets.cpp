@@ -108,5 +108,31 @@ TEST(ProposalTargets, NoGtMeansAllBackgroundAndBgRangeIsRespected) {
   EXPECT_TRUE(sample_rois({}, {}, ProposalTargetOptions(), rng).rois.empty());
 }
 
+TEST(ProposalTargets, GathersPerGtRowsAndBoxesForForeground) {
+  const std::vector<Box> gt{{0, 0, 99, 99}, {200, 200, 299, 299}};
+  std::vector<Box> props = make_proposals(3, 30);
+  props.push_back({205, 200, 299, 299});  // matches gt 1
+  Rng rng(6);
+  const ProposalTargets t = sample_rois(props, gt, ProposalTargetOptions(), rng);
+  ASSERT_GT(t.num_fg, 0);
+  Tensor attributes({2, 7});
+  for (int k = 0; k < 7; ++k) attributes[7 + k] = 1.0f;  // gt 1 has every affordance, gt 0 none
+  const Tensor fg_attributes = gather_foreground_rows(t, attributes);
+  ASSERT_EQ(fg_attributes.shape(), (Shape{t.num_fg, 7}));
+  const std::vector<Box> rois = foreground_rois(t), boxes = foreground_gt_boxes(t, gt);
+  ASSERT_EQ(rois.size(), static_cast<size_t>(t.num_fg));
+  ASSERT_EQ(boxes.size(), rois.size());
+  bool saw_both[2] = {false, false};
+  for (int i = 0; i < t.num_fg; ++i) {
+    const int g = t.gt_index[i];
+    saw_both[g] = true;
+    EXPECT_EQ(boxes[i], gt[g]);
+    EXPECT_GE(box_iou(rois[i], gt[g]), 0.5f);
+    for (int k = 0; k < 7; ++k) EXPECT_FLOAT_EQ(fg_attributes[i * 7 + k], g == 1 ? 1.0f : 0.0f);
+  }
+  EXPECT_TRUE(saw_both[0] && saw_both[1]);
+  EXPECT_THROW(gather_foreground_rows(t, Tensor({1, 7})), ShapeError);
+}
+
 }  // namespace
 }  // namespace affctx
