@@ -95,7 +95,8 @@ Tensor compute_ranked_mask_targets(const std::vector<cv::Mat>& rank_maps, const 
   Tensor target({static_cast<int64_t>(rois.size()), kNumChannels, m, m});
   std::vector<cv::Mat> masks(kNumAffordances);
   for (size_t r = 0; r < rois.size(); ++r) {
-    for (int a = 0; a < kNumAffordances; ++a) masks[a] = crop_to_mask(rank_maps[a], rois[r], object_boxes[r], mask_size);
+    for (int a = 0; a < kNumAffordances; ++a)
+      masks[a] = crop_to_mask(rank_maps[a], rois[r], object_boxes[r], mask_size);
     float* out = target.data() + static_cast<int64_t>(r) * kNumChannels * plane;
     for (int64_t p = 0; p < plane; ++p) {
       float weight[kNumAffordances];

@@ -24,7 +24,8 @@ ProposalTargets sample_rois(const std::vector<Box>& proposals, const std::vector
   for (size_t i = 0; i < candidates.size(); ++i) {
     if (!gt_boxes.empty()) best_iou[i] = iou.row(i).maxCoeff(&assignment[i]);
     if (!gt_boxes.empty() && best_iou[i] >= options.fg_iou) fg_pool.push_back(static_cast<int>(i));
-    else if (best_iou[i] < options.bg_iou_hi && best_iou[i] >= options.bg_iou_lo) bg_pool.push_back(static_cast<int>(i));
+    else if (best_iou[i] < options.bg_iou_hi && best_iou[i] >= options.bg_iou_lo)
+      bg_pool.push_back(static_cast<int>(i));
   }
 
   const int rois = options.rois_per_image;

@@ -64,8 +64,9 @@ std::vector<BilinearTap<T>> roi_taps(const T* roi, int height, int width, const 
     roi_h = std::max(roi_h, T(1));
   }
   const T bin_h = roi_h / o.pooled_height, bin_w = roi_w / o.pooled_width;
-  const int grid_h = o.sampling_ratio > 0 ? o.sampling_ratio : std::max(1, static_cast<int>(std::ceil(roi_h / o.pooled_height)));
-  const int grid_w = o.sampling_ratio > 0 ? o.sampling_ratio : std::max(1, static_cast<int>(std::ceil(roi_w / o.pooled_width)));
+  const auto adaptive = [](T size, int bins) { return std::max(1, static_cast<int>(std::ceil(size / bins))); };
+  const int grid_h = o.sampling_ratio > 0 ? o.sampling_ratio : adaptive(roi_h, o.pooled_height);
+  const int grid_w = o.sampling_ratio > 0 ? o.sampling_ratio : adaptive(roi_w, o.pooled_width);
   per_bin = grid_h * grid_w;
   const T inv_count = T(1) / static_cast<T>(per_bin);
   std::vector<BilinearTap<T>> taps;

@@ -10,7 +10,8 @@ std::vector<int> sample_without_replacement(const std::vector<int>& pool, int co
   std::vector<int> items = pool;
   const size_t take = count < 0 ? 0 : std::min(items.size(), static_cast<size_t>(count));
   for (size_t i = 0; i < take; ++i) {
-    const size_t j = static_cast<size_t>(rng.uniform_int(static_cast<int64_t>(i), static_cast<int64_t>(items.size() - 1)));
+    const size_t j =
+        static_cast<size_t>(rng.uniform_int(static_cast<int64_t>(i), static_cast<int64_t>(items.size() - 1)));
     std::swap(items[i], items[j]);
   }
   items.resize(take);

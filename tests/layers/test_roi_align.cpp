@@ -130,6 +130,25 @@ TEST(RoIAlign, BackwardKernelOverwritesItsBuffer) {
   EXPECT_NEAR(total, 1.0, 1e-12);
 }
 
+TEST(RoIAlign, FloatAgreesWithDoubleAndTensorRoisWithBoxList) {
+  Rng rng(8);
+  TensorD fd({1, 4, 10, 12});
+  for (int64_t i = 0; i < fd.numel(); ++i) fd[i] = rng.normal();
+  const std::vector<Box> rois{{3, 5, 70, 60}, {-20, 10, 40, 200}};
+  TensorD rois_tensor({2, 4});
+  for (int r = 0; r < 2; ++r)
+    for (int k = 0; k < 4; ++k) rois_tensor[r * 4 + k] = rois[r][k];
+  const RoIAlignOptions opt;  // 7 x 7, 1/16, adaptive
+  const TensorD d = roi_align(VariableD(fd), rois, opt).value();
+  const TensorD dt = roi_align(VariableD(fd), rois_tensor, opt).value();
+  const Tensor f = roi_align(Variable(fd.cast<float>()), rois, opt).value();
+  ASSERT_EQ(f.shape(), (Shape{2, 4, 7, 7}));
+  for (int64_t i = 0; i < d.numel(); ++i) {
+    EXPECT_DOUBLE_EQ(dt[i], d[i]);
+    EXPECT_NEAR(f[i], d[i], 1e-5);
+  }
+}
+
 TEST(RoIAlign, RejectsBadShapes) {
   EXPECT_THROW(roi_align(VariableD(TensorD({2, 1, 4, 4})), std::vector<Box>{{0, 0, 1, 1}}, RoIAlignOptions()),
                ShapeError);
