@@ -11,6 +11,7 @@
 
 #include "autograd/ops.h"
 #include "autograd/parallel.h"
+#include "autograd/reduce_kernel.h"
 
 namespace affctx {
 namespace {
@@ -66,6 +67,54 @@ std::vector<int64_t> broadcast_strides(const Shape& operand, const Shape& out) {
   return strides;
 }
 
+// The output and both operands with adjacent axes merged wherever neither operand changes between broadcast and
+// not: [N, C, H, W] against [N, 1, H, W] becomes [N, C, H*W] against [N, 1, H*W], so the innermost loop runs
+// over whole contiguous planes instead of single rows. Axes of size 1 in the output are dropped.
+struct Collapsed {
+  Shape out, a, b;
+};
+
+Collapsed collapse_axes(const Shape& out, const Shape& a_shape, const Shape& b_shape) {
+  const Shape a = align_rank(a_shape, out.size()), b = align_rank(b_shape, out.size());
+  Collapsed c;
+  for (size_t d = 0; d < out.size(); ++d) {
+    if (out[d] == 1) continue;
+    const bool mergeable = !c.out.empty() && ((a[d] == 1) == (c.a.back() == 1)) && ((b[d] == 1) == (c.b.back() == 1));
+    if (mergeable) {
+      c.out.back() *= out[d];
+      c.a.back() *= a[d];
+      c.b.back() *= b[d];
+    } else {
+      c.out.push_back(out[d]);
+      c.a.push_back(a[d]);
+      c.b.push_back(b[d]);
+    }
+  }
+  if (c.out.empty()) c.out = c.a = c.b = Shape{1};
+  return c;
+}
+
+// full, out: [outer, mid, inner]; small: [mid] -> out = f(full, small broadcast).
+template <typename T, typename F>
+void apply_block(const T* full, const T* small, T* out, const Block& blk, F f) {
+  const int64_t outer = blk.outer, mid = blk.mid, inner = blk.inner;
+  const int64_t n = outer * mid * inner;
+  if (inner == 1) {
+    // [outer, mid] against [mid]: a vectorisable loop over mid (a spatial mask [1, H*W] over [C, H*W]).
+#pragma omp parallel for if (n >= kParallelMinElements)
+    for (int64_t o = 0; o < outer; ++o)
+      for (int64_t m = 0; m < mid; ++m) out[o * mid + m] = f(full[o * mid + m], small[m]);
+    return;
+  }
+  // One value of `small` per row of `inner` (a channel bias [C] over [N, C, H*W]).
+  const int64_t rows = outer * mid;
+#pragma omp parallel for if (n >= kParallelMinElements)
+  for (int64_t r = 0; r < rows; ++r) {
+    const T v = small[r % mid];
+    for (int64_t i = 0; i < inner; ++i) out[r * inner + i] = f(full[r * inner + i], v);
+  }
+}
+
 // out[i] = f(a[broadcast i], b[broadcast i]) for every i of out_shape (the shape a and b broadcast to).
 template <typename T, typename F>
 void broadcast_apply(const TensorT<T>& a, const TensorT<T>& b, TensorT<T>& out, F f) {
@@ -82,41 +131,34 @@ void broadcast_apply(const TensorT<T>& a, const TensorT<T>& b, TensorT<T>& out, 
   if (a.shape() == os) {
     const Block blk = find_block(b.shape(), os);
     if (blk.ok) {
-      const int64_t rows = blk.outer * blk.mid, inner = blk.inner, mid = blk.mid;
-#pragma omp parallel for if (n >= kParallelMinElements)
-      for (int64_t r = 0; r < rows; ++r) {
-        const T bv = pb[r % mid];
-        for (int64_t i = 0; i < inner; ++i) po[r * inner + i] = f(pa[r * inner + i], bv);
-      }
+      apply_block(pa, pb, po, blk, [f](T full, T small) { return f(full, small); });
       return;
     }
   }
   if (b.shape() == os) {
     const Block blk = find_block(a.shape(), os);
     if (blk.ok) {
-      const int64_t rows = blk.outer * blk.mid, inner = blk.inner, mid = blk.mid;
-#pragma omp parallel for if (n >= kParallelMinElements)
-      for (int64_t r = 0; r < rows; ++r) {
-        const T av = pa[r % mid];
-        for (int64_t i = 0; i < inner; ++i) po[r * inner + i] = f(av, pb[r * inner + i]);
-      }
+      apply_block(pb, pa, po, blk, [f](T full, T small) { return f(small, full); });
       return;
     }
   }
-  // General case: one output row (the last axis) at a time; each row finds its operand offsets from its index.
-  const int rank = static_cast<int>(os.size());
+  // General case: one row of the collapsed output's last axis at a time; each row finds its operand offsets
+  // from its index.
   if (n == 0) return;
-  const std::vector<int64_t> sa = broadcast_strides(a.shape(), os);
-  const std::vector<int64_t> sb = broadcast_strides(b.shape(), os);
-  const int64_t cols = os[rank - 1];
+  const Collapsed cl = collapse_axes(os, a.shape(), b.shape());
+  const Shape& cs = cl.out;
+  const int rank = static_cast<int>(cs.size());
+  const std::vector<int64_t> sa = broadcast_strides(cl.a, cs);
+  const std::vector<int64_t> sb = broadcast_strides(cl.b, cs);
+  const int64_t cols = cs[rank - 1];
   const int64_t rows = n / cols;
   const int64_t sa_col = sa[rank - 1], sb_col = sb[rank - 1];
 #pragma omp parallel for if (n >= kParallelMinElements)
   for (int64_t r = 0; r < rows; ++r) {
     int64_t rest = r, off_a = 0, off_b = 0;
     for (int d = rank - 2; d >= 0; --d) {
-      const int64_t idx = rest % os[d];
-      rest /= os[d];
+      const int64_t idx = rest % cs[d];
+      rest /= cs[d];
       off_a += idx * sa[d];
       off_b += idx * sb[d];
     }
@@ -206,27 +248,27 @@ TensorT<T> sum_to_shape(const TensorT<T>& g, const Shape& shape) {
 #pragma omp parallel for if (g.numel() >= kParallelMinElements)
       for (int64_t m = 0; m < mid; ++m) {
         double acc = 0;
-        for (int64_t o = 0; o < outer; ++o) {
-          const T* row = pg + (o * mid + m) * inner;
-          for (int64_t i = 0; i < inner; ++i) acc += row[i];
-        }
+        for (int64_t o = 0; o < outer; ++o) acc += kernels::sum_contiguous(pg + (o * mid + m) * inner, inner);
         po[m] = static_cast<T>(acc);
       }
     }
     return out;
   }
   // General case: scatter-add each row of g into the entries it broadcast from (serial: rows collide).
-  const int rank = static_cast<int>(gs.size());
-  const std::vector<int64_t> so = broadcast_strides(shape, gs);
-  const int64_t cols = gs[rank - 1];
-  const int64_t rows = g.numel() / std::max<int64_t>(cols, 1);
+  if (g.numel() == 0) return out;
+  const Collapsed cl = collapse_axes(gs, shape, shape);
+  const Shape& cs = cl.out;
+  const int rank = static_cast<int>(cs.size());
+  const std::vector<int64_t> so = broadcast_strides(cl.a, cs);
+  const int64_t cols = cs[rank - 1];
+  const int64_t rows = g.numel() / cols;
   const int64_t so_col = so[rank - 1];
   std::vector<double> acc(out.numel(), 0.0);
   for (int64_t r = 0; r < rows; ++r) {
     int64_t rest = r, off = 0;
     for (int d = rank - 2; d >= 0; --d) {
-      off += (rest % gs[d]) * so[d];
-      rest /= gs[d];
+      off += (rest % cs[d]) * so[d];
+      rest /= cs[d];
     }
     const T* row = pg + r * cols;
     for (int64_t c = 0; c < cols; ++c) acc[off + c * so_col] += row[c];

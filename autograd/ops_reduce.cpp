@@ -4,6 +4,7 @@
 
 #include "autograd/ops.h"
 #include "autograd/parallel.h"
+#include "autograd/reduce_kernel.h"
 
 namespace affctx {
 namespace {
@@ -23,12 +24,16 @@ Shape keepdim_shape(const Shape& shape, const std::vector<int>& axes, const char
 
 template <typename T>
 double sum_all(const TensorT<T>& x) {
+  // Chunks of a fixed size, so the result does not depend on the number of threads.
+  constexpr int64_t kChunk = 16384;
   const T* p = x.data();
   const int64_t n = x.numel();
-  double s = 0;
-#pragma omp parallel for reduction(+ : s) if (n >= kParallelMinElements)
-  for (int64_t i = 0; i < n; ++i) s += p[i];
-  return s;
+  const int64_t chunks = (n + kChunk - 1) / kChunk;
+  std::vector<double> partial(chunks);
+#pragma omp parallel for if (n >= kParallelMinElements)
+  for (int64_t c = 0; c < chunks; ++c)
+    partial[c] = kernels::sum_contiguous(p + c * kChunk, std::min(kChunk, n - c * kChunk));
+  return kernels::sum_contiguous(partial.data(), chunks);
 }
 
 template <typename T>
