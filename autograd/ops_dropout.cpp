@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "autograd/op_checks.h"
 #include "autograd/ops.h"
 #include "autograd/parallel.h"
 
@@ -10,6 +11,7 @@ namespace affctx {
 
 template <typename T>
 Var<T> dropout(const Var<T>& a, double p, bool training, Rng& rng) {
+  check_defined(a, "dropout");
   if (!(p >= 0.0 && p < 1.0))
     throw std::invalid_argument("dropout: probability p = " + std::to_string(p) + " must be in [0, 1)");
   if (!training || p == 0.0) return a;

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "autograd/op_checks.h"
 #include "autograd/ops.h"
 #include "autograd/parallel.h"
 #include "autograd/reduce_kernel.h"
@@ -281,6 +282,8 @@ TensorT<T> sum_to_shape(const TensorT<T>& g, const Shape& shape) {
 
 template <typename T>
 Var<T> add(const Var<T>& a, const Var<T>& b) {
+  check_defined(a, "add", 0);
+  check_defined(b, "add", 1);
   TensorT<T> out = broadcast_binary(a.value(), b.value(), "add", [](T x, T y) { return x + y; });
   const Shape sa = a.shape(), sb = b.shape();
   return make_result<T>(out, {a, b}, [sa, sb](const TensorT<T>& g, GradSink<T>& sink) {
@@ -291,6 +294,8 @@ Var<T> add(const Var<T>& a, const Var<T>& b) {
 
 template <typename T>
 Var<T> sub(const Var<T>& a, const Var<T>& b) {
+  check_defined(a, "sub", 0);
+  check_defined(b, "sub", 1);
   TensorT<T> out = broadcast_binary(a.value(), b.value(), "sub", [](T x, T y) { return x - y; });
   const Shape sa = a.shape(), sb = b.shape();
   return make_result<T>(out, {a, b}, [sa, sb](const TensorT<T>& g, GradSink<T>& sink) {
@@ -301,6 +306,8 @@ Var<T> sub(const Var<T>& a, const Var<T>& b) {
 
 template <typename T>
 Var<T> mul(const Var<T>& a, const Var<T>& b) {
+  check_defined(a, "mul", 0);
+  check_defined(b, "mul", 1);
   TensorT<T> out = broadcast_binary(a.value(), b.value(), "mul", [](T x, T y) { return x * y; });
   // d(ab)/da = b and d(ab)/db = a: keep each factor only when the other side needs its gradient.
   const TensorT<T> av = b.requires_grad() ? a.value() : TensorT<T>();
@@ -315,6 +322,8 @@ Var<T> mul(const Var<T>& a, const Var<T>& b) {
 
 template <typename T>
 Var<T> div(const Var<T>& a, const Var<T>& b) {
+  check_defined(a, "div", 0);
+  check_defined(b, "div", 1);
   TensorT<T> out = broadcast_binary(a.value(), b.value(), "div", [](T x, T y) { return x / y; });
   // d(a/b)/da = 1/b, d(a/b)/db = -(a/b)/b: the quotient is saved as a raw tensor, not as the output variable.
   const TensorT<T> bv = b.value();
@@ -333,6 +342,7 @@ Var<T> div(const Var<T>& a, const Var<T>& b) {
 
 template <typename T>
 Var<T> add_scalar(const Var<T>& a, double s) {
+  check_defined(a, "add_scalar");
   const T c = static_cast<T>(s);
   TensorT<T> out = map_unary(a.value(), [c](T x) { return x + c; });
   return make_result<T>(out, {a}, [](const TensorT<T>& g, GradSink<T>& sink) { sink.add(0, g); }, "add_scalar");
@@ -340,6 +350,7 @@ Var<T> add_scalar(const Var<T>& a, double s) {
 
 template <typename T>
 Var<T> mul_scalar(const Var<T>& a, double s) {
+  check_defined(a, "mul_scalar");
   const T c = static_cast<T>(s);
   TensorT<T> out = map_unary(a.value(), [c](T x) { return x * c; });
   return make_result<T>(out, {a}, [c](const TensorT<T>& g, GradSink<T>& sink) {
@@ -349,6 +360,7 @@ Var<T> mul_scalar(const Var<T>& a, double s) {
 
 template <typename T>
 Var<T> neg(const Var<T>& a) {
+  check_defined(a, "neg");
   TensorT<T> out = map_unary(a.value(), [](T x) { return -x; });
   return make_result<T>(out, {a}, [](const TensorT<T>& g, GradSink<T>& sink) {
     sink.add(0, map_unary(g, [](T v) { return -v; }));
@@ -357,6 +369,7 @@ Var<T> neg(const Var<T>& a) {
 
 template <typename T>
 Var<T> exp(const Var<T>& a) {
+  check_defined(a, "exp");
   TensorT<T> out = map_unary(a.value(), [](T x) { return std::exp(x); });
   const TensorT<T> y = out;  // d exp(x) = exp(x)
   return make_result<T>(out, {a}, [y](const TensorT<T>& g, GradSink<T>& sink) {
@@ -366,6 +379,7 @@ Var<T> exp(const Var<T>& a) {
 
 template <typename T>
 Var<T> log(const Var<T>& a) {
+  check_defined(a, "log");
   TensorT<T> out = map_unary(a.value(), [](T x) { return std::log(x); });
   const TensorT<T> x = a.value();
   return make_result<T>(out, {a}, [x](const TensorT<T>& g, GradSink<T>& sink) {
@@ -375,6 +389,7 @@ Var<T> log(const Var<T>& a) {
 
 template <typename T>
 Var<T> sqrt(const Var<T>& a) {
+  check_defined(a, "sqrt");
   TensorT<T> out = map_unary(a.value(), [](T x) { return std::sqrt(x); });
   const TensorT<T> y = out;  // d sqrt(x) = 1 / (2 sqrt(x))
   return make_result<T>(out, {a}, [y](const TensorT<T>& g, GradSink<T>& sink) {
@@ -384,6 +399,7 @@ Var<T> sqrt(const Var<T>& a) {
 
 template <typename T>
 Var<T> relu(const Var<T>& a) {
+  check_defined(a, "relu");
   TensorT<T> out = map_unary(a.value(), [](T x) { return x > T(0) ? x : T(0); });
   // The output is positive exactly where the input is, so it doubles as the mask without keeping the input.
   const TensorT<T> y = out;
@@ -394,6 +410,7 @@ Var<T> relu(const Var<T>& a) {
 
 template <typename T>
 Var<T> sigmoid(const Var<T>& a) {
+  check_defined(a, "sigmoid");
   // Two branches so that exp never overflows: 1/(1+e^-x) for x >= 0, e^x/(1+e^x) otherwise.
   TensorT<T> out = map_unary(a.value(), [](T x) {
     if (x >= T(0)) return T(1) / (T(1) + std::exp(-x));

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "autograd/op_checks.h"
 #include "autograd/ops.h"
 #include "autograd/softmax_kernel.h"
 
@@ -52,6 +53,7 @@ void check_non_negative(const TensorT<T>& t, const char* op, const char* what) {
 template <typename T>
 Var<T> soft_target_loss(const Var<T>& logits, const TensorT<T>& target, int axis, bool subtract_entropy,
                         const char* op) {
+  check_defined(logits, op);
   check_same_shape(logits.shape(), target.shape(), op, "target");
   const ClassLanes l = class_lanes(logits.shape(), normalize_axis(axis, logits.dim(), op));
   check_non_negative(target, op, "target");
@@ -101,6 +103,7 @@ Var<T> soft_target_loss(const Var<T>& logits, const TensorT<T>& target, int axis
 template <typename T>
 Var<T> softmax_cross_entropy(const Var<T>& logits, const std::vector<int>& labels, int ignore_label) {
   const char* op = "softmax_cross_entropy";
+  check_defined(logits, op);
   check_shape(logits.dim() >= 2, op, "logits " + shape_str(logits.shape()) + " need a class axis: [N, C, ...]");
   const ClassLanes l = class_lanes(logits.shape(), 1);
   check_shape(static_cast<int64_t>(labels.size()) == l.lanes(), op,
@@ -157,6 +160,7 @@ template <typename T>
 Var<T> bce_with_logits(const Var<T>& logits, const TensorT<T>& targets, const TensorT<T>& weights,
                        double normalizer) {
   const char* op = "bce_with_logits";
+  check_defined(logits, op);
   check_same_shape(logits.shape(), targets.shape(), op, "targets");
   if (weights.defined()) check_same_shape(logits.shape(), weights.shape(), op, "weights");
   const int64_t n = logits.numel();
@@ -193,6 +197,7 @@ template <typename T>
 Var<T> smooth_l1(const Var<T>& pred, const TensorT<T>& target, double sigma, const TensorT<T>& inside_w,
                  const TensorT<T>& outside_w, double normalizer) {
   const char* op = "smooth_l1";
+  check_defined(pred, op);
   check_same_shape(pred.shape(), target.shape(), op, "target");
   if (inside_w.defined()) check_same_shape(pred.shape(), inside_w.shape(), op, "inside_w");
   if (outside_w.defined()) check_same_shape(pred.shape(), outside_w.shape(), op, "outside_w");

@@ -2,6 +2,7 @@
 // axes set to 1; its backward is broadcast_to back onto the input's shape.
 #include <algorithm>
 
+#include "autograd/op_checks.h"
 #include "autograd/ops.h"
 #include "autograd/parallel.h"
 #include "autograd/reduce_kernel.h"
@@ -84,22 +85,26 @@ Var<T> scaled_sum(const Var<T>& a, const std::vector<int>& axes, bool keepdim, b
 
 template <typename T>
 Var<T> sum(const Var<T>& a) {
+  check_defined(a, "sum");
   return scaled_sum(a, 1.0, "sum");
 }
 
 template <typename T>
 Var<T> mean(const Var<T>& a) {
+  check_defined(a, "mean");
   check_shape(a.numel() > 0, "mean", "mean of an empty tensor " + shape_str(a.shape()));
   return scaled_sum(a, 1.0 / static_cast<double>(a.numel()), "mean");
 }
 
 template <typename T>
 Var<T> sum(const Var<T>& a, const std::vector<int>& axes, bool keepdim) {
+  check_defined(a, "sum");
   return scaled_sum(a, axes, keepdim, /*mean=*/false, "sum");
 }
 
 template <typename T>
 Var<T> mean(const Var<T>& a, const std::vector<int>& axes, bool keepdim) {
+  check_defined(a, "mean");
   return scaled_sum(a, axes, keepdim, /*mean=*/true, "mean");
 }
 

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <numeric>
 
+#include "autograd/op_checks.h"
 #include "autograd/ops.h"
 #include "autograd/parallel.h"
 
@@ -72,6 +73,7 @@ void copy_rows(const T* src, int64_t rows_src, int64_t src_row0, T* dst, int64_t
 
 template <typename T>
 Var<T> reshape(const Var<T>& a, const Shape& shape) {
+  check_defined(a, "reshape");
   TensorT<T> out = a.value().reshape(shape);  // a view: no copy
   const Shape in_shape = a.shape();
   return make_result<T>(out, {a}, [in_shape](const TensorT<T>& g, GradSink<T>& sink) {
@@ -81,6 +83,7 @@ Var<T> reshape(const Var<T>& a, const Shape& shape) {
 
 template <typename T>
 Var<T> permute(const Var<T>& a, const std::vector<int>& dims) {
+  check_defined(a, "permute");
   const int rank = a.dim();
   check_shape(static_cast<int>(dims.size()) == rank, "permute",
               std::to_string(dims.size()) + " dims for a tensor of shape " + shape_str(a.shape()));
@@ -99,6 +102,7 @@ Var<T> permute(const Var<T>& a, const std::vector<int>& dims) {
 
 template <typename T>
 Var<T> transpose(const Var<T>& a, int dim0, int dim1) {
+  check_defined(a, "transpose");
   const int rank = a.dim();
   std::vector<int> dims(rank);
   std::iota(dims.begin(), dims.end(), 0);
@@ -108,6 +112,7 @@ Var<T> transpose(const Var<T>& a, int dim0, int dim1) {
 
 template <typename T>
 Var<T> slice(const Var<T>& a, int axis, int64_t start, int64_t end, int64_t step) {
+  check_defined(a, "slice");
   const int ax = normalize_axis(axis, a.dim(), "slice");
   const Shape in_shape = a.shape();
   const AxisView v = axis_view(in_shape, ax);
@@ -143,6 +148,7 @@ Var<T> slice(const Var<T>& a, int axis, int64_t start, int64_t end, int64_t step
 template <typename T>
 Var<T> concat(const std::vector<Var<T>>& parts, int axis) {
   check_shape(!parts.empty(), "concat", "no tensors to concatenate");
+  for (size_t i = 0; i < parts.size(); ++i) check_defined(parts[i], "concat", static_cast<int>(i));
   const Shape& first = parts[0].shape();
   const int ax = normalize_axis(axis, static_cast<int>(first.size()), "concat");
   std::vector<int64_t> sizes;
@@ -182,6 +188,7 @@ Var<T> concat(const std::vector<Var<T>>& parts, int axis) {
 
 template <typename T>
 Var<T> index_select(const Var<T>& a, int axis, const std::vector<int64_t>& indices) {
+  check_defined(a, "index_select");
   const int ax = normalize_axis(axis, a.dim(), "index_select");
   const Shape in_shape = a.shape();
   const AxisView v = axis_view(in_shape, ax);

@@ -1,6 +1,7 @@
 // softmax and log_softmax along an axis. Both save only their output (a raw tensor):
 //   softmax:      y = e^x / sum e^x,  dx = y * (g - sum_c g y)
 //   log_softmax:  y = x - lse(x),     dx = g - e^y * sum_c g
+#include "autograd/op_checks.h"
 #include "autograd/ops.h"
 #include "autograd/softmax_kernel.h"
 
@@ -23,6 +24,7 @@ Lanes lanes_of(const Shape& shape, int axis) {
 
 template <typename T>
 Var<T> softmax(const Var<T>& a, int axis) {
+  check_defined(a, "softmax");
   const Lanes l = lanes_of(a.shape(), normalize_axis(axis, a.dim(), "softmax"));
   TensorT<T> out(a.shape());
   kernels::softmax_lanes(a.value().data(), out.data(), l.outer, l.classes, l.inner);
@@ -49,6 +51,7 @@ Var<T> softmax(const Var<T>& a, int axis) {
 
 template <typename T>
 Var<T> log_softmax(const Var<T>& a, int axis) {
+  check_defined(a, "log_softmax");
   const Lanes l = lanes_of(a.shape(), normalize_axis(axis, a.dim(), "log_softmax"));
   TensorT<T> out(a.shape());
   kernels::log_softmax_lanes(a.value().data(), out.data(), l.outer, l.classes, l.inner);

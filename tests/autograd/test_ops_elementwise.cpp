@@ -48,6 +48,7 @@ const std::vector<std::pair<Shape, Shape>> kPairs = {
     {{3, 5}, {3, 5}},          {{4, 5}, {5}},            {{5}, {4, 5}},           {{2, 3, 4, 5}, {1, 3, 1, 1}},
     {{1, 3, 1, 1}, {2, 3, 4, 5}}, {{2, 3, 4}, {3, 1}},   {{2, 1, 4}, {2, 3, 4}},  {{3, 1, 5}, {4, 1}},
     {{}, {3, 4}},              {{3, 4}, {1}},            {{2, 1, 3}, {1, 4, 1}},
+    {{2, 3, 4, 5}, {2, 1, 4, 5}}, {{1, 1, 4, 5}, {2, 3, 4, 5}}, {{2, 3, 1, 5}, {3, 4, 1}},
 };
 
 TEST(Broadcast, ForwardMatchesNaiveReferenceOnEveryPath) {
@@ -66,7 +67,8 @@ TEST(Broadcast, ParallelPathsMatchNaiveReference) {
   // Above the threading threshold: bias block, scalar block and the general strided loop.
   Rng rng(2);
   const std::vector<std::pair<Shape, Shape>> big = {
-      {{2, 16, 40, 40}, {1, 16, 1, 1}}, {{}, {2, 16, 40, 40}}, {{64, 1, 600}, {1, 64, 1}}, {{64, 600}, {64, 600}}};
+      {{2, 16, 40, 40}, {1, 16, 1, 1}}, {{}, {2, 16, 40, 40}}, {{64, 1, 600}, {1, 64, 1}}, {{64, 600}, {64, 600}},
+      {{2, 16, 40, 40}, {2, 1, 40, 40}}, {{1, 1, 40, 40}, {2, 16, 40, 40}}};
   for (const auto& [sa, sb] : big) {
     const TensorD a = random_tensor(sa, rng), b = random_tensor(sb, rng);
     EXPECT_LT(max_abs_diff(mul(VariableD(a), VariableD(b)).value(), naive_broadcast(a, b, std::multiplies<double>())),
@@ -79,7 +81,8 @@ TEST(Broadcast, SumToShapeIsTheAdjointOfBroadcastTo) {
   Rng rng(3);
   for (const auto& [small, big] : std::vector<std::pair<Shape, Shape>>{
            {{5}, {4, 5}}, {{1, 3, 1, 1}, {2, 3, 4, 5}}, {{3, 1}, {2, 3, 4}}, {{}, {3, 4}}, {{2, 1, 4}, {2, 3, 4}},
-           {{4, 1}, {3, 4, 5}}, {{1, 16, 1, 1}, {2, 16, 40, 40}}, {{1, 64, 1}, {64, 64, 600}}}) {
+           {{4, 1}, {3, 4, 5}}, {{1, 16, 1, 1}, {2, 16, 40, 40}}, {{1, 64, 1}, {64, 64, 600}},
+           {{2, 1, 4, 5}, {2, 3, 4, 5}}, {{3, 1, 5}, {2, 3, 4, 5}}}) {
     const TensorD x = random_tensor(small, rng), g = random_tensor(big, rng);
     const TensorD bx = broadcast_to(x, big), sg = sum_to_shape(g, small);
     ASSERT_EQ(bx.shape(), big);
@@ -171,6 +174,12 @@ TEST(Elementwise, ShapeErrorsNameTheOp) {
   EXPECT_TRUE(throws_shape_error([&] { sub(a, b); }, "sub"));
   EXPECT_TRUE(throws_shape_error([&] { mul(a, b); }, "mul"));
   EXPECT_TRUE(throws_shape_error([&] { div(a, b); }, "div"));
+  // A default-constructed Variable is an error naming the op and the input, not a crash.
+  EXPECT_TRUE(throws_shape_error([&] { add(a, VariableD()); }, "add"));
+  EXPECT_TRUE(throws_shape_error([&] { relu(VariableD()); }, "relu"));
+  EXPECT_TRUE(throws_shape_error([&] { sum(VariableD()); }, "sum"));
+  EXPECT_TRUE(throws_shape_error([&] { concat<double>({a, VariableD()}, 0); }, "concat"));
+  EXPECT_TRUE(throws_shape_error([&] { softmax_cross_entropy(VariableD(), {}); }, "softmax_cross_entropy"));
 }
 
 TEST(Elementwise, FloatMatchesDouble) {
