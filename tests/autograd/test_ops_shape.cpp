@@ -25,6 +25,14 @@ TEST(Reshape, IsAViewAndInfersMinusOne) {
   EXPECT_TRUE(throws_shape_error([&] { reshape(x, {5, 5}); }, "reshape"));
 }
 
+TEST(Reshape, TwoViewsOfOneInputAccumulateIntoOneGradient) {
+  // Both backward gradients are views of upstream storage; accumulating the second must not write into it.
+  VariableD x(iota({2, 3}), true);
+  VariableD y = add(reshape(x, {6}), reshape(mul_scalar(reshape(x, {3, 2}), 2.0), {6}));
+  sum(y).backward();
+  for (int64_t i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(x.grad()[i], 3.0);
+}
+
 TEST(Permute, MovesElements) {
   VariableD x(iota({2, 3, 4}));
   const TensorD y = permute(x, {2, 0, 1}).value();  // y[k][i][j] = x[i][j][k]
