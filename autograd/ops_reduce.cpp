@@ -2,8 +2,10 @@
 // axes set to 1; its backward is broadcast_to back onto the input's shape.
 #include <algorithm>
 
+#include "autograd/op_checks.h"
 #include "autograd/ops.h"
 #include "autograd/parallel.h"
+#include "autograd/reduce_kernel.h"
 
 namespace affctx {
 namespace {
@@ -23,12 +25,16 @@ Shape keepdim_shape(const Shape& shape, const std::vector<int>& axes, const char
 
 template <typename T>
 double sum_all(const TensorT<T>& x) {
+  // Chunks of a fixed size, so the result does not depend on the number of threads.
+  constexpr int64_t kChunk = 16384;
   const T* p = x.data();
   const int64_t n = x.numel();
-  double s = 0;
-#pragma omp parallel for reduction(+ : s) if (n >= kParallelMinElements)
-  for (int64_t i = 0; i < n; ++i) s += p[i];
-  return s;
+  const int64_t chunks = (n + kChunk - 1) / kChunk;
+  std::vector<double> partial(chunks);
+#pragma omp parallel for if (n >= kParallelMinElements)
+  for (int64_t c = 0; c < chunks; ++c)
+    partial[c] = kernels::sum_contiguous(p + c * kChunk, std::min(kChunk, n - c * kChunk));
+  return kernels::sum_contiguous(partial.data(), chunks);
 }
 
 template <typename T>
@@ -79,22 +85,26 @@ Var<T> scaled_sum(const Var<T>& a, const std::vector<int>& axes, bool keepdim, b
 
 template <typename T>
 Var<T> sum(const Var<T>& a) {
+  check_defined(a, "sum");
   return scaled_sum(a, 1.0, "sum");
 }
 
 template <typename T>
 Var<T> mean(const Var<T>& a) {
+  check_defined(a, "mean");
   check_shape(a.numel() > 0, "mean", "mean of an empty tensor " + shape_str(a.shape()));
   return scaled_sum(a, 1.0 / static_cast<double>(a.numel()), "mean");
 }
 
 template <typename T>
 Var<T> sum(const Var<T>& a, const std::vector<int>& axes, bool keepdim) {
+  check_defined(a, "sum");
   return scaled_sum(a, axes, keepdim, /*mean=*/false, "sum");
 }
 
 template <typename T>
 Var<T> mean(const Var<T>& a, const std::vector<int>& axes, bool keepdim) {
+  check_defined(a, "mean");
   return scaled_sum(a, axes, keepdim, /*mean=*/true, "mean");
 }
 
