@@ -1,0 +1,54 @@
+#include "datasets/contact_sheet.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "datasets/atomic_file.h"
+#include "datasets/umd_format.h"
+
+namespace affctx::datasets {
+
+cv::Mat make_contact_sheet(const std::vector<ContactSheetEntry>& entries, int columns, int thumb_width) {
+  if (entries.empty()) throw std::invalid_argument("make_contact_sheet: no entries");
+  columns = std::max(1, std::min(columns, static_cast<int>(entries.size())));
+  const cv::Size frame = entries[0].bgr.size();
+  const int thumb_height = std::max(1, thumb_width * frame.height / frame.width);
+  const int caption = 16, rows = (static_cast<int>(entries.size()) + columns - 1) / columns;
+  cv::Mat sheet(rows * (thumb_height + caption), columns * thumb_width, CV_8UC3, cv::Scalar(255, 255, 255));
+  const auto& colours = affordance_colours_rgb();
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const ContactSheetEntry& entry = entries[i];
+    if (entry.bgr.empty()) continue;
+    cv::Mat overlay = entry.bgr.clone();
+    for (int y = 0; y < overlay.rows; ++y) {
+      for (int x = 0; x < overlay.cols; ++x) {
+        const int id = entry.label.at<uint8_t>(y, x);
+        if (id == 0) continue;
+        cv::Vec3b& p = overlay.at<cv::Vec3b>(y, x);
+        const Rgb& c = colours[id];
+        // Half-transparent so the object stays visible under its labels.
+        p = {static_cast<uint8_t>((p[0] + c[2]) / 2), static_cast<uint8_t>((p[1] + c[1]) / 2),
+             static_cast<uint8_t>((p[2] + c[0]) / 2)};
+      }
+    }
+    const int col = static_cast<int>(i) % columns, row = static_cast<int>(i) / columns;
+    const cv::Rect cell(col * thumb_width, row * (thumb_height + caption), thumb_width, thumb_height);
+    cv::resize(overlay, sheet(cell), cell.size(), 0, 0, cv::INTER_AREA);
+    cv::putText(sheet, entry.title, {cell.x + 3, cell.y + thumb_height + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  return sheet;
+}
+
+void write_contact_sheet(const std::string& path, const std::vector<ContactSheetEntry>& entries, int columns,
+                         int thumb_width) {
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", make_contact_sheet(entries, columns, thumb_width), png))
+    throw std::runtime_error("cannot encode the contact sheet '" + path + "'");
+  write_bytes_atomically(path, png);
+}
+
+}  // namespace affctx::datasets

@@ -1,0 +1,42 @@
+// The synthetic UMD dataset: scenes of one tool on a textured, tilted table, seen by a Kinect-like RGB-D camera,
+// written in exactly the real dataset's layout (tools/<tool>_<NN>/..., split files, tool_categories.txt), so
+// the loader cannot tell it from the real one. Each tool turns on a rotating table over its frames.
+// Deterministic: every frame is rendered from its own seed, so the bytes do not depend on the thread count.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "datasets/frame_io.h"
+#include "datasets/synth_parts.h"
+
+namespace affctx::datasets {
+
+struct SynthOptions {
+  std::string out;  // the dataset root to write (tools/ and the text files go directly under it)
+  int tools_per_category = 3;
+  int frames_per_tool = 20;
+  uint64_t seed = 1;
+  int width = kUmdWidth, height = kUmdHeight;
+  MatVersion mat_version = MatVersion::kV5;
+  bool force = false;          // replace an existing tools/ folder under `out` (otherwise that is an error)
+  bool contact_sheet = true;   // write <out>/contact_sheet.png
+};
+
+struct SynthReport {
+  int tools = 0, frames = 0;
+  double seconds = 0;
+  std::string contact_sheet;  // path, empty when not written
+};
+
+// Writes the whole dataset; throws std::runtime_error naming the file on an I/O error, or when `out` already
+// holds tools/ and force is not set.
+SynthReport synthesize_dataset(const SynthOptions& options);
+
+// The tool of category/instance for a dataset seed (what synthesize_dataset renders).
+Tool synth_tool(const std::string& category, int instance, uint64_t seed);
+// Frame `frame` (1-based, of frames_per_tool) of that tool at width x height.
+RawFrame render_frame(const Tool& tool, const std::string& tool_name, int frame, int frames_per_tool, uint64_t seed,
+                      int width, int height);
+
+}  // namespace affctx::datasets

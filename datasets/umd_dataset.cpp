@@ -1,0 +1,106 @@
+#include "datasets/umd_dataset.h"
+
+#include <filesystem>
+#include <sstream>
+
+#include "datasets/cache.h"
+
+namespace affctx::datasets {
+
+UmdDataset::UmdDataset(DatasetOptions options) : options_(std::move(options)) {
+  root_ = resolve_dataset_root(options_.root);
+  FrameIndex index = index_frames(root_, options_.skip_bad);
+  bad_frames_ = index.incomplete;
+  for (size_t i : select_split(root_, index, options_.split, options_.side)) frames_.push_back(index.frames[i]);
+  if (!options_.cache_dir.empty()) cache_ = std::make_unique<SampleCache>(options_.cache_dir, cache_key());
+}
+
+UmdDataset::~UmdDataset() = default;
+
+std::string UmdDataset::cache_key() const {
+  std::error_code error;
+  const auto canonical = std::filesystem::weakly_canonical(root_, error);
+  std::ostringstream key;
+  const PreprocessOptions& p = options_.preprocess;
+  key << "affctx-umd-sample-v1 root=" << (error ? root_ : canonical.string()) << " shorter_side=" << p.shorter_side
+      << " max_side=" << p.max_side << " depth=" << depth_mode_name(p.depth_mode);
+  if (p.depth_mode == DepthMode::kFixed) key << " range_mm=" << p.fixed_min_mm << ".." << p.fixed_max_mm;
+  key << " size=" << options_.expected_width << "x" << options_.expected_height;
+  return key.str();
+}
+
+UmdSample UmdDataset::preprocess_frame(size_t i) const {
+  const FrameRecord& record = frames_.at(i);
+  const FramePaths paths = frame_paths(root_, record.tool, record.frame);
+  const RawFrame raw = read_raw_frame(paths, options_.expected_width, options_.expected_height);
+
+  UmdSample sample;
+  sample.id = record.id;
+  sample.category = record.category;
+  sample.category_index = record.category_index;
+  sample.original_width = raw.bgr.cols;
+  sample.original_height = raw.bgr.rows;
+  const Box original_box = tight_box(raw.label);
+  sample.attributes = attributes_present(raw.label);
+
+  sample.scale = resize_scale(raw.bgr.cols, raw.bgr.rows, options_.preprocess);
+  const cv::Size size = scaled_size(raw.bgr.cols, raw.bgr.rows, sample.scale);
+  sample.image = image_to_tensor(resize_image(make_rgbd_input(raw.bgr, raw.depth, options_.preprocess), size));
+  sample.label = resize_labels(raw.label, size);
+  for (const cv::Mat& rank : raw.ranks) sample.ranks.push_back(resize_labels(rank, size));
+  // The box comes from the full-resolution label, scaled: exact, where the nearest-neighbour map is not.
+  sample.box = scale_box(original_box, sample.scale);
+  return sample;
+}
+
+UmdSample UmdDataset::get(size_t i, bool flip) const {
+  const FrameRecord& record = frames_.at(i);
+  UmdSample sample;
+  if (cache_) {
+    const FramePaths paths = frame_paths(root_, record.tool, record.frame);
+    const std::string stamp = source_stamp({paths.rgb, paths.depth, paths.label, paths.label_rank});
+    if (auto cached = cache_->load(record.id, stamp)) {
+      sample = std::move(*cached);
+    } else {
+      sample = preprocess_frame(i);
+      cache_->store(sample, stamp);
+    }
+  } else {
+    sample = preprocess_frame(i);
+  }
+  return flip ? flip_sample(sample) : sample;
+}
+
+FullResolutionLabels UmdDataset::full_resolution_labels(size_t i, bool flip) const {
+  const FrameRecord& record = frames_.at(i);
+  const FramePaths paths = frame_paths(root_, record.tool, record.frame);
+  FullResolutionLabels labels;
+  labels.label = read_label_file(paths.label, options_.expected_width, options_.expected_height);
+  labels.ranks = read_rank_file(paths.label_rank, options_.expected_width, options_.expected_height);
+  if (flip) {
+    cv::flip(labels.label, labels.label, 1);
+    for (auto& rank : labels.ranks) cv::flip(rank, rank, 1);
+  }
+  labels.box = tight_box(labels.label);
+  return labels;
+}
+
+void UmdDataset::record_bad_frame(const std::string& message) const {
+  std::lock_guard<std::mutex> lock(bad_mutex_);
+  bad_frames_.push_back(message);
+}
+
+std::vector<std::string> UmdDataset::bad_frames() const {
+  std::lock_guard<std::mutex> lock(bad_mutex_);
+  return bad_frames_;
+}
+
+std::string UmdDataset::bad_frame_summary() const {
+  std::lock_guard<std::mutex> lock(bad_mutex_);
+  if (bad_frames_.empty()) return {};
+  std::string summary = std::to_string(bad_frames_.size()) + " bad frame(s) skipped:";
+  for (const auto& message : bad_frames_) summary += "\n  " + message;
+  return summary;
+}
+
+}  // namespace affctx::datasets

@@ -1,0 +1,124 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "datasets/preprocess.h"
+#include "datasets/umd_sample.h"
+
+namespace affctx::datasets {
+namespace {
+
+TEST(Preprocess, MinMaxDepthOverValidPixelsAndMissingIsZero) {
+  // 1x4: missing, 500, 1000, 750 mm.
+  cv::Mat depth = (cv::Mat_<uint16_t>(1, 4) << 0, 500, 1000, 750);
+  const cv::Mat out = normalize_depth(depth, {});
+  EXPECT_FLOAT_EQ(out.at<float>(0, 0), 0.f);
+  EXPECT_FLOAT_EQ(out.at<float>(0, 1), 0.f);
+  EXPECT_FLOAT_EQ(out.at<float>(0, 2), 255.f);
+  EXPECT_FLOAT_EQ(out.at<float>(0, 3), 127.5f);
+}
+
+TEST(Preprocess, FixedDepthRangeClampsAndNanIsZero) {
+  PreprocessOptions options;
+  options.depth_mode = DepthMode::kFixed;
+  options.fixed_min_mm = 400;
+  options.fixed_max_mm = 1400;
+  cv::Mat depth = (cv::Mat_<float>(1, 5) << std::numeric_limits<float>::quiet_NaN(), 300, 400, 900, 2000);
+  const cv::Mat out = normalize_depth(depth, options);
+  EXPECT_FLOAT_EQ(out.at<float>(0, 0), 0.f);
+  EXPECT_FLOAT_EQ(out.at<float>(0, 1), 0.f);
+  EXPECT_FLOAT_EQ(out.at<float>(0, 2), 0.f);
+  EXPECT_FLOAT_EQ(out.at<float>(0, 3), 127.5f);
+  EXPECT_FLOAT_EQ(out.at<float>(0, 4), 255.f);
+  options.fixed_max_mm = 400;
+  EXPECT_THROW(normalize_depth(depth, options), std::invalid_argument);
+}
+
+TEST(Preprocess, BlueIsReplacedByDepthAndMeansAreSubtracted) {
+  cv::Mat bgr(1, 2, CV_8UC3);
+  bgr.at<cv::Vec3b>(0, 0) = {10, 20, 30};
+  bgr.at<cv::Vec3b>(0, 1) = {200, 100, 250};
+  cv::Mat depth = (cv::Mat_<uint16_t>(1, 2) << 600, 800);
+  const cv::Mat input = make_rgbd_input(bgr, depth, {});
+  const cv::Vec3f a = input.at<cv::Vec3f>(0, 0), b = input.at<cv::Vec3f>(0, 1);
+  EXPECT_FLOAT_EQ(a[0], 0.f - 144.f);  // nearest -> 0, blue (10) discarded
+  EXPECT_FLOAT_EQ(a[1], 20.f - 115.95f);
+  EXPECT_FLOAT_EQ(a[2], 30.f - 122.77f);
+  EXPECT_FLOAT_EQ(b[0], 255.f - 144.f);
+  EXPECT_FLOAT_EQ(b[1], 100.f - 115.95f);
+  EXPECT_FLOAT_EQ(b[2], 250.f - 122.77f);
+  const Tensor t = image_to_tensor(input);
+  ASSERT_EQ(t.shape(), (Shape{3, 1, 2}));
+  EXPECT_FLOAT_EQ(t[0 * 2 + 1], b[0]);
+  EXPECT_FLOAT_EQ(t[1 * 2 + 0], a[1]);
+  EXPECT_FLOAT_EQ(t[2 * 2 + 1], b[2]);
+  EXPECT_EQ(cv::norm(tensor_to_image(t), input, cv::NORM_INF), 0.0);
+}
+
+TEST(Preprocess, ResizeToShorterSideWithLongerSideCapped) {
+  PreprocessOptions options;  // 600 / 1000
+  EXPECT_FLOAT_EQ(resize_scale(640, 480, options), 1.25f);
+  EXPECT_EQ(scaled_size(640, 480, 1.25f), cv::Size(800, 600));
+  options.max_side = 700;  // 800 would exceed it
+  const float capped = resize_scale(640, 480, options);
+  EXPECT_FLOAT_EQ(capped, 700.f / 640.f);
+  EXPECT_EQ(scaled_size(640, 480, capped), cv::Size(700, 525));
+  options.shorter_side = 120;
+  options.max_side = 1000;
+  EXPECT_EQ(scaled_size(640, 480, resize_scale(640, 480, options)), cv::Size(160, 120));
+}
+
+TEST(Preprocess, LabelsResizeByNearestNeighbour) {
+  cv::Mat label = (cv::Mat_<uint8_t>(2, 2) << 1, 2, 3, 7);
+  const cv::Mat up = resize_labels(label, {4, 4});
+  const cv::Mat expected = (cv::Mat_<uint8_t>(4, 4) << 1, 1, 2, 2, 1, 1, 2, 2, 3, 3, 7, 7, 3, 3, 7, 7);
+  EXPECT_EQ(cv::countNonZero(up != expected), 0);
+  cv::Mat big(8, 8, CV_8U, cv::Scalar(0));
+  big(cv::Rect(4, 0, 4, 8)).setTo(5);
+  const cv::Mat down = resize_labels(big, {2, 2});
+  // Only values that were in the map: no blending.
+  EXPECT_EQ(down.at<uint8_t>(0, 0), 0);
+  EXPECT_EQ(down.at<uint8_t>(1, 1), 5);
+}
+
+TEST(Preprocess, TightBoxScaleAndFlip) {
+  cv::Mat label(10, 20, CV_8U, cv::Scalar(0));
+  label(cv::Rect(3, 2, 5, 4)).setTo(4);  // columns 3..7, rows 2..5
+  label.at<uint8_t>(7, 9) = 1;
+  const Box box = tight_box(label);
+  EXPECT_EQ(box, (Box{3, 2, 10, 8}));
+  EXPECT_EQ(scale_box(box, 0.5f), (Box{1.5f, 1, 5, 4}));
+  EXPECT_EQ(flip_box(box, 20), (Box{10, 2, 17, 8}));
+  EXPECT_EQ(flip_box(flip_box(box, 20), 20), box);
+  EXPECT_EQ(tight_box(cv::Mat(3, 3, CV_8U, cv::Scalar(0))), (Box{0, 0, 0, 0}));
+  const std::array<float, 7> present = {1, 0, 0, 1, 0, 0, 0};
+  EXPECT_EQ(attributes_present(label), present);
+}
+
+TEST(Preprocess, FlipMirrorsImageMapsAndBoxTogether) {
+  UmdSample sample;
+  const int h = 3, w = 4;
+  sample.image = Tensor(Shape{3, h, w});
+  for (int64_t i = 0; i < sample.image.numel(); ++i) sample.image[i] = static_cast<float>(i);
+  sample.label = cv::Mat(h, w, CV_8U, cv::Scalar(0));
+  sample.label(cv::Rect(0, 1, 2, 1)).setTo(2);  // columns 0..1 of row 1
+  for (int k = 0; k < 7; ++k) sample.ranks.push_back(sample.label == 2);
+  sample.box = tight_box(sample.label);
+  const UmdSample flipped = flip_sample(sample);
+  EXPECT_TRUE(flipped.flipped);
+  for (int c = 0; c < 3; ++c)
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        EXPECT_EQ(flipped.image[(c * h + y) * w + x], sample.image[(c * h + y) * w + (w - 1 - x)]);
+  EXPECT_EQ(flipped.label.at<uint8_t>(1, 3), 2);
+  EXPECT_EQ(flipped.label.at<uint8_t>(1, 0), 0);
+  EXPECT_EQ(sample.label.at<uint8_t>(1, 0), 2) << "the original must not change";
+  EXPECT_EQ(flipped.ranks[6].at<uint8_t>(1, 2), 255);
+  // The flipped box is the tight box of the flipped label.
+  EXPECT_EQ(flipped.box, tight_box(flipped.label));
+  EXPECT_EQ(flip_sample(flipped).box, sample.box);
+}
+
+}  // namespace
+}  // namespace affctx::datasets
