@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -109,6 +110,19 @@ void exact_edt_with_index(const uint8_t* mask, size_t mask_step, int rows, int c
 
 // ---- the metric ----
 
+// B - 1 = 1 - exp(α·Dst) outside the GT depends only on the integer squared distance: tabulate 2 - exp(α·√d²)
+// for every d² an image up to 724x724 can have (the same expression, so the same bits, as computing it inline).
+constexpr int32_t kFalsePositiveTableSize = 1 << 20;
+const double* false_positive_weight_table() {
+  static const std::vector<double> table = [] {
+    const double alpha = std::log(0.5) / 5.0;
+    std::vector<double> t(kFalsePositiveTableSize);
+    for (int32_t sq = 0; sq < kFalsePositiveTableSize; ++sq) t[sq] = 2.0 - std::exp(alpha * std::sqrt(double(sq)));
+    return t;
+  }();
+  return table.data();
+}
+
 struct Box {  // inclusive pixel bounds; empty while y0 > y1
   int y0 = std::numeric_limits<int>::max(), y1 = -1, x0 = std::numeric_limits<int>::max(), x1 = -1;
   bool empty() const { return y0 > y1; }
@@ -155,7 +169,8 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
   for (int y = 0; y < rows; ++y) {
     const T* f = fg.ptr<T>(y);
     const uint8_t* g = gt.ptr<uint8_t>(y);
-    for (int x = 0; x < cols; ++x) {
+    int gt_first = -1, gt_last = -1, error_first = -1, error_last = -1;
+    auto visit = [&](int x) {
       const double value = unit_value(f[x]);
       if constexpr (!std::is_same_v<T, uint8_t>) {
         if (!(value >= 0.0 && value <= 1.0)) {
@@ -165,13 +180,42 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
           throw std::invalid_argument(msg.str());
         }
       }
-      if (g[x]) {
+      const bool is_gt = g[x] != 0;
+      if (is_gt) {
         ++gt_count;
-        gt_box.add(y, x);
-        if (value != 1.0) error_box.add(y, x);
-      } else if (value != 0.0) {
-        error_box.add(y, x);
+        if (gt_first < 0) gt_first = x;
+        gt_last = x;
       }
+      if (value != (is_gt ? 1.0 : 0.0)) {
+        if (error_first < 0) error_first = x;
+        error_last = x;
+      }
+    };
+    if constexpr (std::is_same_v<T, uint8_t>) {
+      // Masks are mostly background in both maps: skip eight such pixels at a time.
+      int x = 0;
+      while (x < cols) {
+        if (x + 8 <= cols) {
+          uint64_t fw, gw;
+          std::memcpy(&fw, f + x, 8);
+          std::memcpy(&gw, g + x, 8);
+          if ((fw | gw) == 0) {
+            x += 8;
+            continue;
+          }
+        }
+        visit(x++);
+      }
+    } else {
+      for (int x = 0; x < cols; ++x) visit(x);
+    }
+    if (gt_first >= 0) {
+      gt_box.add(y, gt_first);
+      gt_box.add(y, gt_last);
+    }
+    if (error_first >= 0) {
+      error_box.add(y, error_first);
+      error_box.add(y, error_last);
     }
   }
   if (gt_count == 0) return std::nullopt;
@@ -222,6 +266,7 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
 
   // Ew = min(E, EA) on the GT, E * B outside with B = 2 - exp(α·Dst); accumulate Σ_GT Ew and FPw = Σ_¬GT Ew.
   const double alpha = std::log(0.5) / 5.0;
+  const double* b_table = false_positive_weight_table();
   double ew_on_gt = 0.0, fp_weighted = 0.0;
   for (int y = window.y0; y <= window.y1; ++y) {
     const T* f = fg.ptr<T>(y);
@@ -240,8 +285,10 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
         }
         ew_on_gt += ea < error ? ea : error;
       } else if (value != 0.0) {
-        const double dist = std::sqrt(static_cast<double>(sq[x - window.x0]));
-        fp_weighted += value * (2.0 - std::exp(alpha * dist));
+        const int32_t d2 = sq[x - window.x0];
+        const double b = d2 < kFalsePositiveTableSize ? b_table[d2]
+                                                      : 2.0 - std::exp(alpha * std::sqrt(static_cast<double>(d2)));
+        fp_weighted += value * b;
       }
     }
   }
