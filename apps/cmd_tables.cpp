@@ -20,7 +20,8 @@ std::vector<std::filesystem::path> data_dir_candidates() {
     dirs.push_back(exe.parent_path() / "share" / "affctx" / "data");
     dirs.push_back(exe.parent_path().parent_path() / "share" / "affctx" / "data");
   }
-  dirs.push_back(std::filesystem::path(AFFCTX_INSTALLED_DATA_DIR) / "data");
+  dirs.push_back(std::filesystem::path(AFFCTX_INSTALLED_DATA_DIR) / "data");  // CMake installs eval/data there
+  dirs.push_back(std::filesystem::path(AFFCTX_INSTALLED_DATA_DIR));
   return dirs;
 }
 

@@ -110,7 +110,7 @@ void exact_edt_with_index(const uint8_t* mask, size_t mask_step, int rows, int c
 
 // ---- the metric ----
 
-// B - 1 = 1 - exp(α·Dst) outside the GT depends only on the integer squared distance: tabulate 2 - exp(α·√d²)
+// B = 2 - exp(α·Dst) outside the GT depends only on the integer squared distance d²: tabulate 2 - exp(α·√d²)
 // for every d² an image up to 724x724 can have (the same expression, so the same bits, as computing it inline).
 constexpr int32_t kFalsePositiveTableSize = 1 << 20;
 const double* false_positive_weight_table() {
@@ -150,6 +150,23 @@ struct WfbScratch {
   std::vector<double> et;                 // over the GT box grown by the Gaussian radius
   std::vector<double> et_rows;            // Et correlated along rows, over the grown box's rows x GT columns
 };
+
+// The 7 taps of the 1D Gaussian whose outer product is fspecial('gaussian', 7, 5): separable, so EA costs 14
+// multiply-adds a pixel instead of 49.
+const double* wfb_gaussian_taps() {
+  static const std::array<double, kWfbWindow> taps = [] {
+    std::array<double, kWfbWindow> t{};
+    double sum = 0.0;
+    for (int i = 0; i < kWfbWindow; ++i) {
+      const double d = i - kRadius;
+      t[i] = std::exp(-d * d / (2.0 * kWfbSigma * kWfbSigma));
+      sum += t[i];
+    }
+    for (double& v : t) v /= sum;
+    return t;
+  }();
+  return taps.data();
+}
 
 template <typename T>
 double unit_value(T raw) {
@@ -302,21 +319,6 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
 }
 
 }  // namespace
-
-const double* wfb_gaussian_taps() {
-  static const std::array<double, kWfbWindow> taps = [] {
-    std::array<double, kWfbWindow> t{};
-    double sum = 0.0;
-    for (int i = 0; i < kWfbWindow; ++i) {
-      const double d = i - kRadius;
-      t[i] = std::exp(-d * d / (2.0 * kWfbSigma * kWfbSigma));
-      sum += t[i];
-    }
-    for (double& v : t) v /= sum;
-    return t;
-  }();
-  return taps.data();
-}
 
 NearestForeground nearest_foreground(const cv::Mat& mask) {
   if (mask.type() != CV_8UC1) throw std::invalid_argument("nearest_foreground: the mask must be CV_8UC1");

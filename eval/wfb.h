@@ -32,7 +32,4 @@ NearestForeground nearest_foreground(const cv::Mat& mask);
 // Throws std::invalid_argument on a size or type mismatch and on foreground values outside [0, 1] or NaN.
 std::optional<double> weighted_fmeasure(const cv::Mat& foreground, const cv::Mat& ground_truth);
 
-// The 7 taps of the 1D Gaussian whose outer product is fspecial('gaussian', 7, 5) (sums to 1).
-const double* wfb_gaussian_taps();
-
 }  // namespace affctx::eval
