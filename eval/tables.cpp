@@ -44,7 +44,10 @@ std::string to_markdown(const Layout& t) {
   md << "### " << t.title << "\n\n|";
   for (const auto& h : t.header) md << " " << h << " |";
   md << "\n|";
-  for (size_t i = 0; i < t.header.size(); ++i) md << (i == 0 ? "---|" : "---:|");
+  for (size_t i = 0; i < t.header.size(); ++i) {
+    const bool mark_column = t.header[i] == "Attention" || t.header[i] == "Attribute";
+    md << (i == 0 ? "---|" : mark_column ? ":---:|" : "---:|");
+  }
   md << "\n";
   for (const auto* rows : {&t.published, &t.ours}) {
     for (const auto& row : *rows) {
@@ -61,7 +64,8 @@ std::string to_markdown(const Layout& t) {
 
 std::string to_latex(const Layout& t) {
   std::ostringstream tex;
-  tex << "\\begin{table}[t]\n\\centering\n\\caption{" << latex_escape(t.title) << "}\n\\begin{tabular}{l|"
+  tex << "% \\checkmark needs \\usepackage{amssymb}\n"
+      << "\\begin{table}[t]\n\\centering\n\\caption{" << latex_escape(t.title) << "}\n\\begin{tabular}{l|"
       << std::string(t.header.size() - 1, 'c') << "}\n\\hline\n";
   auto emit = [&](const std::vector<std::string>& row) {
     for (size_t i = 0; i < row.size(); ++i) tex << (i ? " & " : "") << row[i];
@@ -83,8 +87,8 @@ std::string to_latex(const Layout& t) {
   return tex.str();
 }
 
-std::string format_ours(const std::optional<double>& v) {
-  if (!v) return "–";
+std::string format_ours(const std::optional<double>& v, TableFormat format) {
+  if (!v) return format == TableFormat::latex ? "--" : "–";
   std::ostringstream s;
   s << std::fixed << std::setprecision(3) << *v;
   return s.str();
@@ -283,8 +287,8 @@ std::string render_tables(const std::vector<PublishedRow>& published, const std:
         cells.push_back(mark(*run.attribute ? "yes" : "no", format));
       }
       const AffordanceScores& scores = is_ranked ? *run.ranked : run.fmeasure;
-      for (const auto& s : scores) cells.push_back(format_ours(s));
-      cells.push_back(format_ours(is_ranked ? run.ranked_average : run.fmeasure_average));
+      for (const auto& s : scores) cells.push_back(format_ours(s, format));
+      cells.push_back(format_ours(is_ranked ? run.ranked_average : run.fmeasure_average, format));
       t.ours.push_back(std::move(cells));
     }
     out += format == TableFormat::latex ? to_latex(t) : to_markdown(t);
