@@ -239,6 +239,26 @@ TEST(WeightedFMeasure, FloatDoubleAndMaskInputsAgree) {
   EXPECT_NEAR(from_mask, reference_wfb(as_double, gt), 1e-12);
 }
 
+TEST(WeightedFMeasure, ViewsIntoLargerImagesAndReusedScratchGiveTheSameScore) {
+  // Scores of sub-image views (row stride != width) equal those of compact copies, in any order of sizes, so the
+  // per-thread scratch buffers carry nothing from one call to the next.
+  std::mt19937 rng(31);
+  const cv::Mat big_fg = random_unit_map(60, 80, rng);
+  cv::Mat big_gt = cv::Mat::zeros(60, 80, CV_8UC1);
+  big_gt(cv::Rect(20, 15, 30, 20)).setTo(1);
+  const cv::Rect views[] = {{10, 5, 50, 40}, {0, 0, 80, 60}, {25, 18, 8, 6}, {15, 10, 45, 35}};
+  std::vector<double> from_views;
+  for (const auto& r : views) from_views.push_back(*weighted_fmeasure(big_fg(r), big_gt(r)));
+  for (size_t i = 0; i < std::size(views); ++i) {
+    const cv::Mat fg = big_fg(views[i]).clone(), gt = big_gt(views[i]).clone();
+    EXPECT_EQ(from_views[i], *weighted_fmeasure(fg, gt)) << "view " << i;
+    EXPECT_NEAR(from_views[i], reference_wfb(fg, gt), 1e-12) << "view " << i;
+  }
+  const NearestForeground view = nearest_foreground(big_gt(views[0]));
+  const NearestForeground copy = nearest_foreground(big_gt(views[0]).clone());
+  EXPECT_EQ(cv::countNonZero(view.squared_distance != copy.squared_distance), 0);
+}
+
 // ---- the rules for bad input ----
 
 TEST(WeightedFMeasure, EmptyGroundTruthHasNoScore) {
