@@ -284,31 +284,38 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
   // Ew = min(E, EA) on the GT, E * B outside with B = 2 - exp(α·Dst); accumulate Σ_GT Ew and FPw = Σ_¬GT Ew.
   const double alpha = std::log(0.5) / 5.0;
   const double* b_table = false_positive_weight_table();
-  double ew_on_gt = 0.0, fp_weighted = 0.0;
-  for (int y = window.y0; y <= window.y1; ++y) {
+  double ew_on_gt = 0.0;
+  for (int y = gt_box.y0; y <= gt_box.y1; ++y) {
     const T* f = fg.ptr<T>(y);
     const uint8_t* g = gt.ptr<uint8_t>(y);
-    const int32_t* sq = s.sq_dist.data() + static_cast<size_t>(y - window.y0) * ww;
-    for (int x = window.x0; x <= window.x1; ++x) {
-      const double value = unit_value(f[x]);
-      if (g[x]) {
-        const double error = 1.0 - value;
-        double ea = 0.0;
-        for (int d = -kRadius; d <= kRadius; ++d) {
-          const int yy = y + d;
-          if (yy >= 0 && yy < rows) {
-            ea += taps[d + kRadius] * s.et_rows[static_cast<size_t>(yy - grown.y0) * gt_w + (x - gt_box.x0)];
-          }
+    for (int x = gt_box.x0; x <= gt_box.x1; ++x) {
+      if (!g[x]) continue;
+      const double error = 1.0 - unit_value(f[x]);
+      double ea = 0.0;
+      for (int d = -kRadius; d <= kRadius; ++d) {
+        const int yy = y + d;
+        if (yy >= 0 && yy < rows) {
+          ea += taps[d + kRadius] * s.et_rows[static_cast<size_t>(yy - grown.y0) * gt_w + (x - gt_box.x0)];
         }
-        ew_on_gt += ea < error ? ea : error;
-      } else if (value != 0.0) {
-        const int32_t d2 = sq[x - window.x0];
-        const double b = d2 < kFalsePositiveTableSize ? b_table[d2]
-                                                      : 2.0 - std::exp(alpha * std::sqrt(static_cast<double>(d2)));
-        fp_weighted += value * b;
       }
+      ew_on_gt += ea < error ? ea : error;
     }
   }
+  // FPw over the window, without branches (a GT or zero pixel adds +0): four partial sums so that the additions
+  // do not wait on each other. The window's largest d² is (height-1)² + (width-1)²: inside the table or not.
+  double fp_partial[4] = {0.0, 0.0, 0.0, 0.0};
+  const bool tabulated = int64_t{wh - 1} * (wh - 1) + int64_t{ww - 1} * (ww - 1) < kFalsePositiveTableSize;
+  for (int y = window.y0; y <= window.y1; ++y) {
+    const T* f = fg.ptr<T>(y) + window.x0;
+    const uint8_t* g = gt.ptr<uint8_t>(y) + window.x0;
+    const int32_t* sq = s.sq_dist.data() + static_cast<size_t>(y - window.y0) * ww;
+    for (int x = 0; x < ww; ++x) {
+      const double value = g[x] ? 0.0 : unit_value(f[x]);
+      const double b = tabulated ? b_table[sq[x]] : 2.0 - std::exp(alpha * std::sqrt(static_cast<double>(sq[x])));
+      fp_partial[x & 3] += value * b;
+    }
+  }
+  const double fp_weighted = (fp_partial[0] + fp_partial[1]) + (fp_partial[2] + fp_partial[3]);
 
   const double gt_sum = static_cast<double>(gt_count);
   const double tp_weighted = gt_sum - ew_on_gt;
