@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -109,6 +110,19 @@ void exact_edt_with_index(const uint8_t* mask, size_t mask_step, int rows, int c
 
 // ---- the metric ----
 
+// B = 2 - exp(α·Dst) outside the GT depends only on the integer squared distance d²: tabulate 2 - exp(α·√d²)
+// for every d² an image up to 724x724 can have (the same expression, so the same bits, as computing it inline).
+constexpr int32_t kFalsePositiveTableSize = 1 << 20;
+const double* false_positive_weight_table() {
+  static const std::vector<double> table = [] {
+    const double alpha = std::log(0.5) / 5.0;
+    std::vector<double> t(kFalsePositiveTableSize);
+    for (int32_t sq = 0; sq < kFalsePositiveTableSize; ++sq) t[sq] = 2.0 - std::exp(alpha * std::sqrt(double(sq)));
+    return t;
+  }();
+  return table.data();
+}
+
 struct Box {  // inclusive pixel bounds; empty while y0 > y1
   int y0 = std::numeric_limits<int>::max(), y1 = -1, x0 = std::numeric_limits<int>::max(), x1 = -1;
   bool empty() const { return y0 > y1; }
@@ -137,6 +151,23 @@ struct WfbScratch {
   std::vector<double> et_rows;            // Et correlated along rows, over the grown box's rows x GT columns
 };
 
+// The 7 taps of the 1D Gaussian whose outer product is fspecial('gaussian', 7, 5): separable, so EA costs 14
+// multiply-adds a pixel instead of 49.
+const double* wfb_gaussian_taps() {
+  static const std::array<double, kWfbWindow> taps = [] {
+    std::array<double, kWfbWindow> t{};
+    double sum = 0.0;
+    for (int i = 0; i < kWfbWindow; ++i) {
+      const double d = i - kRadius;
+      t[i] = std::exp(-d * d / (2.0 * kWfbSigma * kWfbSigma));
+      sum += t[i];
+    }
+    for (double& v : t) v /= sum;
+    return t;
+  }();
+  return taps.data();
+}
+
 template <typename T>
 double unit_value(T raw) {
   if constexpr (std::is_same_v<T, uint8_t>) {
@@ -155,7 +186,8 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
   for (int y = 0; y < rows; ++y) {
     const T* f = fg.ptr<T>(y);
     const uint8_t* g = gt.ptr<uint8_t>(y);
-    for (int x = 0; x < cols; ++x) {
+    int gt_first = -1, gt_last = -1, error_first = -1, error_last = -1;
+    auto visit = [&](int x) {
       const double value = unit_value(f[x]);
       if constexpr (!std::is_same_v<T, uint8_t>) {
         if (!(value >= 0.0 && value <= 1.0)) {
@@ -165,13 +197,42 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
           throw std::invalid_argument(msg.str());
         }
       }
-      if (g[x]) {
+      const bool is_gt = g[x] != 0;
+      if (is_gt) {
         ++gt_count;
-        gt_box.add(y, x);
-        if (value != 1.0) error_box.add(y, x);
-      } else if (value != 0.0) {
-        error_box.add(y, x);
+        if (gt_first < 0) gt_first = x;
+        gt_last = x;
       }
+      if (value != (is_gt ? 1.0 : 0.0)) {
+        if (error_first < 0) error_first = x;
+        error_last = x;
+      }
+    };
+    if constexpr (std::is_same_v<T, uint8_t>) {
+      // Masks are mostly background in both maps: skip eight such pixels at a time.
+      int x = 0;
+      while (x < cols) {
+        if (x + 8 <= cols) {
+          uint64_t fw, gw;
+          std::memcpy(&fw, f + x, 8);
+          std::memcpy(&gw, g + x, 8);
+          if ((fw | gw) == 0) {
+            x += 8;
+            continue;
+          }
+        }
+        visit(x++);
+      }
+    } else {
+      for (int x = 0; x < cols; ++x) visit(x);
+    }
+    if (gt_first >= 0) {
+      gt_box.add(y, gt_first);
+      gt_box.add(y, gt_last);
+    }
+    if (error_first >= 0) {
+      error_box.add(y, error_first);
+      error_box.add(y, error_last);
     }
   }
   if (gt_count == 0) return std::nullopt;
@@ -222,29 +283,39 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
 
   // Ew = min(E, EA) on the GT, E * B outside with B = 2 - exp(α·Dst); accumulate Σ_GT Ew and FPw = Σ_¬GT Ew.
   const double alpha = std::log(0.5) / 5.0;
-  double ew_on_gt = 0.0, fp_weighted = 0.0;
-  for (int y = window.y0; y <= window.y1; ++y) {
+  const double* b_table = false_positive_weight_table();
+  double ew_on_gt = 0.0;
+  for (int y = gt_box.y0; y <= gt_box.y1; ++y) {
     const T* f = fg.ptr<T>(y);
     const uint8_t* g = gt.ptr<uint8_t>(y);
-    const int32_t* sq = s.sq_dist.data() + static_cast<size_t>(y - window.y0) * ww;
-    for (int x = window.x0; x <= window.x1; ++x) {
-      const double value = unit_value(f[x]);
-      if (g[x]) {
-        const double error = 1.0 - value;
-        double ea = 0.0;
-        for (int d = -kRadius; d <= kRadius; ++d) {
-          const int yy = y + d;
-          if (yy >= 0 && yy < rows) {
-            ea += taps[d + kRadius] * s.et_rows[static_cast<size_t>(yy - grown.y0) * gt_w + (x - gt_box.x0)];
-          }
+    for (int x = gt_box.x0; x <= gt_box.x1; ++x) {
+      if (!g[x]) continue;
+      const double error = 1.0 - unit_value(f[x]);
+      double ea = 0.0;
+      for (int d = -kRadius; d <= kRadius; ++d) {
+        const int yy = y + d;
+        if (yy >= 0 && yy < rows) {
+          ea += taps[d + kRadius] * s.et_rows[static_cast<size_t>(yy - grown.y0) * gt_w + (x - gt_box.x0)];
         }
-        ew_on_gt += ea < error ? ea : error;
-      } else if (value != 0.0) {
-        const double dist = std::sqrt(static_cast<double>(sq[x - window.x0]));
-        fp_weighted += value * (2.0 - std::exp(alpha * dist));
       }
+      ew_on_gt += ea < error ? ea : error;
     }
   }
+  // FPw over the window, without branches (a GT or zero pixel adds +0): four partial sums so that the additions
+  // do not wait on each other. The window's largest d² is (height-1)² + (width-1)²: inside the table or not.
+  double fp_partial[4] = {0.0, 0.0, 0.0, 0.0};
+  const bool tabulated = int64_t{wh - 1} * (wh - 1) + int64_t{ww - 1} * (ww - 1) < kFalsePositiveTableSize;
+  for (int y = window.y0; y <= window.y1; ++y) {
+    const T* f = fg.ptr<T>(y) + window.x0;
+    const uint8_t* g = gt.ptr<uint8_t>(y) + window.x0;
+    const int32_t* sq = s.sq_dist.data() + static_cast<size_t>(y - window.y0) * ww;
+    for (int x = 0; x < ww; ++x) {
+      const double value = g[x] ? 0.0 : unit_value(f[x]);
+      const double b = tabulated ? b_table[sq[x]] : 2.0 - std::exp(alpha * std::sqrt(static_cast<double>(sq[x])));
+      fp_partial[x & 3] += value * b;
+    }
+  }
+  const double fp_weighted = (fp_partial[0] + fp_partial[1]) + (fp_partial[2] + fp_partial[3]);
 
   const double gt_sum = static_cast<double>(gt_count);
   const double tp_weighted = gt_sum - ew_on_gt;
@@ -255,21 +326,6 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
 }
 
 }  // namespace
-
-const double* wfb_gaussian_taps() {
-  static const std::array<double, kWfbWindow> taps = [] {
-    std::array<double, kWfbWindow> t{};
-    double sum = 0.0;
-    for (int i = 0; i < kWfbWindow; ++i) {
-      const double d = i - kRadius;
-      t[i] = std::exp(-d * d / (2.0 * kWfbSigma * kWfbSigma));
-      sum += t[i];
-    }
-    for (double& v : t) v /= sum;
-    return t;
-  }();
-  return taps.data();
-}
 
 NearestForeground nearest_foreground(const cv::Mat& mask) {
   if (mask.type() != CV_8UC1) throw std::invalid_argument("nearest_foreground: the mask must be CV_8UC1");
