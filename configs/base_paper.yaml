@@ -23,6 +23,7 @@ model:
   multi_ranks: 3
   attention_alpha: scalar       # scalar (paper, init 0) | per_channel (public code, init 1)
   backbone_width: 1.0
+  input_std: 60                 # from-scratch init: conv1_1 scaled to the input's magnitude (1 for ImageNet weights)
   rpn_channels: 512
   anchor_scales: [2, 4, 8, 16, 32]
   anchor_ratios: [0.5, 1, 2]

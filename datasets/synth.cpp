@@ -10,6 +10,7 @@
 
 #include "datasets/atomic_file.h"
 #include "datasets/contact_sheet.h"
+#include "datasets/provenance.h"
 #include "datasets/umd_format.h"
 
 namespace affctx::datasets {
@@ -302,6 +303,10 @@ SynthReport synthesize_dataset(const SynthOptions& options) {
   write_text(kInstanceSplitFile, instance_split.str());
   write_text(kNovelSplitFile, novel_split.str());
   write_text(kCategoriesFile, categories.str());
+  write_synthetic_marker(root.string(), "tools per category: " + std::to_string(options.tools_per_category) +
+                                            ", frames per tool: " + std::to_string(options.frames_per_tool) +
+                                            ", seed: " + std::to_string(options.seed) + ", size: " +
+                                            std::to_string(options.width) + "x" + std::to_string(options.height));
 
   SynthReport report;
   report.tools = n_tools;

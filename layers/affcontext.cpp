@@ -65,6 +65,19 @@ std::vector<float> object_probabilities(const Tensor& logits) {
 
 }  // namespace
 
+std::string AffContextConfig::variant_name() const {
+  if (multi) return attention || attribute ? "Multi+" + std::string(attention ? "attention" : "attribute") : "Multi";
+  if (mask_loss == "kl") {
+    if (attention && !attribute) return "AffContext_KL-att";
+    if (!attention && !attribute) return "KLdiv";
+    return attention ? "AffContext_KL" : "KLdiv+attribute";
+  }
+  if (attention && attribute) return "AffContext";
+  if (attention) return "Obj-wise+attention";
+  if (attribute) return "Obj-wise+attribute";
+  return "Obj-wise";
+}
+
 void AffContextConfig::validate() const {
   auto fail = [](const std::string& field, const std::string& why) {
     throw std::invalid_argument("model." + field + ": " + why);
@@ -73,6 +86,7 @@ void AffContextConfig::validate() const {
   if (attention_alpha != "scalar" && attention_alpha != "per_channel")
     fail("attention_alpha", "expected 'scalar' or 'per_channel', got '" + attention_alpha + "'");
   if (backbone_width <= 0 || backbone_width > 4) fail("backbone_width", "must be in (0, 4]");
+  if (input_std <= 0) fail("input_std", "must be > 0");
   if (anchor_scales.empty() || anchor_ratios.empty()) fail("anchor_scales", "anchor scales and ratios must be non-empty");
   if (multi && multi_ranks < 1) fail("multi_ranks", "must be >= 1");
   if (roi_size < 1) fail("roi_size", "must be >= 1");
@@ -85,7 +99,7 @@ void AffContextConfig::validate() const {
 AffContext::AffContext(const AffContextConfig& config, Rng& rng) : config_(config) {
   config_.validate();
   base_anchors_ = generate_anchors(anchor_options(config_));
-  backbone_ = std::make_unique<Vgg16>(config_.backbone_width, rng);
+  backbone_ = std::make_unique<Vgg16>(config_.backbone_width, config_.input_std, rng);
   const int c = backbone_->out_channels();
   rpn_ = std::make_unique<RpnHead>(c, config_.rpn_channels, static_cast<int>(base_anchors_.size()), rng);
   detection_ = std::make_unique<DetectionHead>(c, config_, rng);

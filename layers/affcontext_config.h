@@ -26,6 +26,10 @@ struct AffContextConfig {
 
   // ---- backbone: VGG-16 conv1_1..conv5_3, stride 16 ----
   double backbone_width = 1.0;    // multiplies 64,128,256,512,512
+  // Typical magnitude of the mean-subtracted input (raw 0..255 units, as in the Caffe code). From-scratch training
+  // divides conv1_1's He initialisation by it so the first activations are O(1); 1 = plain He (as for ImageNet
+  // weights, which are calibrated to raw pixel units).
+  double input_std = 1.0;
 
   // ---- RPN ----
   int rpn_channels = 512;
@@ -73,6 +77,12 @@ struct AffContextConfig {
   double score_threshold = 0.9;
   int keep_top = 1;               // at least this many detections are kept even below the threshold
   int max_detections = 10;
+
+  // The paper's name of this variant: "Obj-wise", "Obj-wise+attribute", "Obj-wise+attention", "AffContext",
+  // "KLdiv", "AffContext_KL-att", "Multi" (or a descriptive combination for other switch settings).
+  std::string variant_name() const;
+  // Whether the outputs are read as a ranking (the ranked table applies).
+  bool ranked() const { return mask_loss == "kl" || multi; }
 
   // Throws std::invalid_argument naming the first inconsistent field.
   void validate() const;

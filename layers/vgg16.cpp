@@ -11,7 +11,7 @@ int vgg16_feature_size(int size) {
   return size;
 }
 
-Vgg16::Vgg16(double width, Rng& rng) {
+Vgg16::Vgg16(double width, double input_std, Rng& rng) {
   const int base[5] = {64, 128, 256, 512, 512};
   const int depth[5] = {2, 2, 3, 3, 3};
   int c_in = 3;
@@ -24,6 +24,10 @@ Vgg16::Vgg16(double width, Rng& rng) {
       c_in = c_out;
     }
     stages_.push_back(std::move(stage));
+    if (s == 0) {
+      Tensor& w = stages_[0].convs[0]->weight.mutable_value();
+      for (int64_t i = 0; i < w.numel(); ++i) w[i] = static_cast<float>(w[i] / input_std);
+    }
   }
   out_channels_ = c_in;
 }

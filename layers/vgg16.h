@@ -12,7 +12,8 @@ namespace affctx {
 
 class Vgg16 : public Module {
  public:
-  Vgg16(double width, Rng& rng);
+  // input_std: conv1_1's He initialisation is divided by it (see AffContextConfig::input_std).
+  Vgg16(double width, double input_std, Rng& rng);
   // image: [1, 3, H, W] -> features [1, out_channels(), ceil(H/16), ceil(W/16)]
   Variable forward(const Variable& image) const;
   int out_channels() const { return out_channels_; }

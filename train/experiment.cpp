@@ -24,6 +24,7 @@ AffContextConfig read_model(Config& c) {
   m.multi_ranks = c.get<int>(p + "multi_ranks", m.multi_ranks, 1, 9);
   m.attention_alpha = c.get<std::string>(p + "attention_alpha", m.attention_alpha, {"scalar", "per_channel"});
   m.backbone_width = c.get<double>(p + "backbone_width", m.backbone_width, 0.01, 4.0);
+  m.input_std = c.get<double>(p + "input_std", m.input_std, 1e-6, 1e6);
   m.rpn_channels = c.get<int>(p + "rpn_channels", m.rpn_channels, 1, 8192);
   m.anchor_scales = c.get<std::vector<double>>(p + "anchor_scales", m.anchor_scales);
   m.anchor_ratios = c.get<std::vector<double>>(p + "anchor_ratios", m.anchor_ratios);
