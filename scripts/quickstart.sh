@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# The main job on a fresh Debian 12 machine: install what is missing, build (Release), check the engine, generate
+# the default synthetic UMD-format dataset (once), train the CPU-scale AffContext on its novel-category split,
+# evaluate it on the unseen categories and print the per-affordance table. Idempotent: a finished training run
+# is evaluated again rather than retrained; an interrupted one resumes.
+# Environment: AFFCTX_CONFIG (default configs/affcontext_cpu.yaml), AFFCTX_DATA (dataset folder),
+# AFFCTX_BUILD_DIR (default build/).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+config="${AFFCTX_CONFIG:-configs/affcontext_cpu.yaml}"
+data="${AFFCTX_DATA:-data/umd_synth/part-affordance-dataset}"
+bin="${AFFCTX_BUILD_DIR:-$root/build}/affctx"
+name="$(basename "$config" .yaml)"
+run="runs/$name"
+
+step() { printf '\n== %s\n' "$*"; }
+
+step "installing missing Debian packages"
+scripts/install_deps.sh
+step "building (Release)"
+scripts/build.sh
+step "engine self-test"
+"$bin" selftest
+step "op benchmarks (conv2d at VGG shapes, GEMM)"
+"$bin" bench ops --repeats 10
+
+if [ ! -f "$data/tool_categories.txt" ]; then
+  step "generating the synthetic dataset (17 categories x 3 tools x 20 frames) in $data"
+  "$bin" synth --out "$data"
+else
+  step "synthetic dataset already in $data"
+fi
+step "dataset statistics (category split)"
+"$bin" dataset stats --data "$data" --split category
+
+if [ -f "$run/weights.h5" ]; then
+  step "$run already trained"
+else
+  step "training $config into $run (resumes if interrupted)"
+  resume=()
+  [ -d "$run/checkpoints" ] && resume=(--resume)
+  "$bin" train --config "$config" --out "$run" --set "data.root=$data" "${resume[@]}"
+fi
+step "evaluating $run on the novel categories (test side)"
+"$bin" eval --run "$run"
+step "tables"
+"$bin" tables --runs "$run"
+printf '\nloss curve: %s\noutput directory: %s\n' "$run/loss.png" "$run"
