@@ -3,7 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <memory>
+#include <vector>
 
 #include "autograd/kernels/gemm.h"
 #include "autograd/kernels/im2col.h"
@@ -49,9 +49,44 @@ Im2colGeometry unfold_geometry(const ConvGeometry& g, int64_t channels) {
   return u;
 }
 
+// Scratch buffer `slot` of the calling thread, at least `count` long, kept for the thread's lifetime (OpenMP
+// keeps its threads): allocating megabytes per call would have the kernel fault the pages in again every time.
 template <typename T>
-std::unique_ptr<T[]> scratch(int64_t count) {
-  return count > 0 ? std::unique_ptr<T[]>(new T[count]) : nullptr;
+T* thread_scratch(int slot, int64_t count) {
+  thread_local std::vector<T> buffers[2];
+  std::vector<T>& buffer = buffers[slot];
+  if (static_cast<int64_t>(buffer.size()) < count) buffer.resize(count);
+  return buffer.data();
+}
+
+// weight: [c_out, c_in/groups, KH, KW] -> flipped: [c_in, c_out/groups, KH, KW], each kernel rotated by 180
+// degrees: the weight of the convolution that maps grad_out back onto the input when the stride is 1.
+template <typename T>
+void flip_weight(const ConvGeometry& g, const T* weight, T* flipped) {
+  const int64_t cin_g = g.c_in / g.groups, cout_g = g.c_out / g.groups, taps = g.kernel_h * g.kernel_w;
+  for (int64_t grp = 0; grp < g.groups; ++grp)
+    for (int64_t co = 0; co < cout_g; ++co)
+      for (int64_t ci = 0; ci < cin_g; ++ci) {
+        const T* src = weight + ((grp * cout_g + co) * cin_g + ci) * taps;
+        T* dst = flipped + ((grp * cin_g + ci) * cout_g + co) * taps;
+        for (int64_t t = 0; t < taps; ++t) dst[t] = src[taps - 1 - t];
+      }
+}
+
+// With stride 1, the input gradient is itself a convolution of grad_out ("full" padding d (k - 1) - p, flipped
+// kernel): unfolding with im2col and one GEMM beats a GEMM followed by col2im's scatter-adds.
+bool input_grad_is_a_convolution(const ConvGeometry& g) {
+  return g.stride_y == 1 && g.stride_x == 1 && !g.pointwise() &&
+         g.dilation_y * (g.kernel_h - 1) >= g.pad_y && g.dilation_x * (g.kernel_w - 1) >= g.pad_x;
+}
+
+ConvGeometry input_grad_geometry(const ConvGeometry& g) {
+  ConvGeometry f = g;
+  f.c_in = g.c_out, f.height = g.out_h, f.width = g.out_w;
+  f.c_out = g.c_in, f.out_h = g.height, f.out_w = g.width;
+  f.pad_y = g.dilation_y * int(g.kernel_h - 1) - g.pad_y;
+  f.pad_x = g.dilation_x * int(g.kernel_w - 1) - g.pad_x;
+  return f;
 }
 
 }  // namespace
@@ -78,8 +113,8 @@ void conv2d_forward(const ConvGeometry& g, const T* x, const T* weight, const T*
 
 #pragma omp parallel
   {
-    std::unique_ptr<T[]> cols = scratch<T>(pointwise ? 0 : rows * tile);
-#pragma omp for schedule(static)
+    T* cols = pointwise ? nullptr : thread_scratch<T>(0, rows * tile);
+#pragma omp for schedule(dynamic, 1)
     for (int64_t job = 0; job < images * tiles; ++job) {
       const int64_t n = job / (g.groups * tiles), grp = job / tiles % g.groups, t = job % tiles;
       const int64_t p0 = t * tile, p1 = std::min(positions, p0 + tile);
@@ -89,8 +124,8 @@ void conv2d_forward(const ConvGeometry& g, const T* x, const T* weight, const T*
       const T* patches = x_ng + p0;
       int64_t ld = plane;
       if (!pointwise) {
-        im2col(unfold, x_ng, p0, p1, cols.get());
-        patches = cols.get();
+        im2col(unfold, x_ng, p0, p1, cols);
+        patches = cols;
         ld = p1 - p0;
       }
       // out_ng[:, p0:p1] = weight_g [cout_g, rows] * patches
@@ -122,6 +157,13 @@ void conv2d_backward(const ConvGeometry& g, const T* x, const T* weight, const T
     if (grad_weight) std::fill(grad_weight, grad_weight + g.c_out * rows, T(0));
     return;
   }
+  if (grad_x && input_grad_is_a_convolution(g)) {
+    std::vector<T> flipped(g.c_out * rows);
+    flip_weight(g, weight, flipped.data());
+    conv2d_forward<T>(input_grad_geometry(g), grad_out, flipped.data(), nullptr, grad_x);
+    grad_x = nullptr;
+    if (!grad_weight) return;
+  }
   // Jobs own disjoint blocks of input channels: their columns of grad_weight and their planes of grad_x, so
   // the scatter-adds of col2im and the accumulation over the batch never meet another thread's.
   const int64_t threads = omp_get_max_threads();
@@ -133,9 +175,9 @@ void conv2d_backward(const ConvGeometry& g, const T* x, const T* weight, const T
 #pragma omp parallel
   {
     const int64_t buffer = pointwise ? 0 : block_channels * taps * tile;
-    std::unique_ptr<T[]> cols = scratch<T>(grad_weight ? buffer : 0);
-    std::unique_ptr<T[]> grad_cols = scratch<T>(grad_x ? buffer : 0);
-#pragma omp for schedule(static)
+    T* cols = grad_weight && buffer ? thread_scratch<T>(0, buffer) : nullptr;
+    T* grad_cols = grad_x && buffer ? thread_scratch<T>(1, buffer) : nullptr;
+#pragma omp for schedule(dynamic, 1)
     for (int64_t job = 0; job < g.groups * blocks; ++job) {
       const int64_t grp = job / blocks;
       const int64_t c0 = job % blocks * block_channels, c1 = std::min(cin_g, c0 + block_channels);
@@ -155,8 +197,8 @@ void conv2d_backward(const ConvGeometry& g, const T* x, const T* weight, const T
             const T* patches = x + channel0 * plane + p0;
             int64_t ld = plane;
             if (!pointwise) {
-              im2col(unfold, x + channel0 * plane, p0, p1, cols.get());
-              patches = cols.get();
+              im2col(unfold, x + channel0 * plane, p0, p1, cols);
+              patches = cols;
               ld = width;
             }
             const T beta = (n == 0 && t == 0) ? T(0) : T(1);
@@ -171,8 +213,8 @@ void conv2d_backward(const ConvGeometry& g, const T* x, const T* weight, const T
                       T(0), grad_x + channel0 * plane + p0, plane);
             } else {
               gemm<T>(true, false, block_rows, width, cout_g, T(1), w_block, rows, grad_out_ng + p0, positions,
-                      T(0), grad_cols.get(), width);
-              col2im_add(unfold, grad_cols.get(), p0, p1, grad_x + channel0 * plane);
+                      T(0), grad_cols, width);
+              col2im_add(unfold, grad_cols, p0, p1, grad_x + channel0 * plane);
             }
           }
         }
