@@ -16,6 +16,10 @@ import subprocess
 import sys
 import time
 
+# Idle OpenMP threads spin by default; on a shared machine the spinning steals the cores the working threads
+# need (2-3x slower here at 2 threads). Both sides get the passive policy, set before torch's libgomp loads.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
 
 def import_torch():
     try:
@@ -137,8 +141,8 @@ def main():
             print(f"{r[0]:<17} {r[1]:<38} {r[2]:8.4f} {r[3]:8.4f} {r[4]:8.4f} {r[5]:8.4f} {r[6]:>3} "
                   f"{r[7]:7.2f} {r[8]:7.2f} {r[9]:6.2f}")
     worst = max(r[9] for r in rows if r[0].startswith("conv"))
-    print(f"\nworst conv fwd+bwd ratio ours/torch: {worst:.2f} (target <= 1.5)"
-          f"; torch {torch.__version__}, {torch.get_num_threads()} threads last")
+    print(f"\nworst conv fwd+bwd ratio ours/torch: {worst:.2f} (target <= 1.5); torch {torch.__version__}, "
+          f"OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')}")
 
 
 if __name__ == "__main__":

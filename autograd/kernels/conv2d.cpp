@@ -14,16 +14,18 @@ namespace {
 // Each thread unfolds at most this much of the image at a time (per scratch buffer): large enough for the GEMM
 // to run at full speed, small enough to stay in L2/L3 next to the weights.
 constexpr int64_t kScratchBytes = int64_t(2) << 20;
-// A tile narrower than this starves the GEMM; it wins over the byte budget for huge kernels.
-constexpr int64_t kMinTile = 32;
+// A tile narrower than this starves the GEMM; it wins over the byte budget for huge kernels. The weight
+// gradient sums over tiles, re-reading and re-writing all of grad_weight per tile, so it needs wider tiles.
+constexpr int64_t kMinTile = 64;
+constexpr int64_t kMinWeightGradTile = 256;
 
 int64_t ceil_div(int64_t a, int64_t b) { return (a + b - 1) / b; }
 
 // Splits `positions` into equal tiles of at most the scratch budget for `rows` unfolded rows, with enough tiles
 // that `outer` independent jobs times the tiles keep every thread busy.
-int64_t tile_size(int64_t rows, int64_t positions, int64_t outer, size_t elem_bytes) {
+int64_t tile_size(int64_t rows, int64_t positions, int64_t outer, size_t elem_bytes, int64_t min_tile) {
   const int64_t threads = omp_get_max_threads();
-  const int64_t budget = std::max<int64_t>(kMinTile, kScratchBytes / std::max<int64_t>(1, rows * elem_bytes));
+  const int64_t budget = std::max<int64_t>(min_tile, kScratchBytes / std::max<int64_t>(1, rows * elem_bytes));
   int64_t tiles = ceil_div(positions, budget);
   if (outer * tiles < 4 * threads) tiles = ceil_div(ceil_div(outer * tiles, threads) * threads, outer);
   tiles = std::clamp<int64_t>(tiles, 1, std::max<int64_t>(1, positions));
@@ -51,9 +53,10 @@ Im2colGeometry unfold_geometry(const ConvGeometry& g, int64_t channels) {
 
 // Scratch buffer `slot` of the calling thread, at least `count` long, kept for the thread's lifetime (OpenMP
 // keeps its threads): allocating megabytes per call would have the kernel fault the pages in again every time.
+// Slots: 0 unfolded patches, 1 their gradient, 2 a flipped weight (held by the caller of a parallel region).
 template <typename T>
 T* thread_scratch(int slot, int64_t count) {
-  thread_local std::vector<T> buffers[2];
+  thread_local std::vector<T> buffers[3];
   std::vector<T>& buffer = buffers[slot];
   if (static_cast<int64_t>(buffer.size()) < count) buffer.resize(count);
   return buffer.data();
@@ -106,7 +109,7 @@ void conv2d_forward(const ConvGeometry& g, const T* x, const T* weight, const T*
   const int64_t rows = cin_g * g.kernel_h * g.kernel_w;  // K of the GEMM
   const bool pointwise = g.pointwise();
   const int64_t images = g.batch * g.groups;
-  const int64_t tile = tile_size(pointwise ? 1 : rows, positions, images, sizeof(T));
+  const int64_t tile = tile_size(pointwise ? 1 : rows, positions, images, sizeof(T), kMinTile);
   const int64_t tiles = ceil_div(positions, tile);
   const Im2colGeometry unfold = unfold_geometry(g, cin_g);
   if (images == 0 || positions == 0 || cout_g == 0) return;
@@ -158,9 +161,9 @@ void conv2d_backward(const ConvGeometry& g, const T* x, const T* weight, const T
     return;
   }
   if (grad_x && input_grad_is_a_convolution(g)) {
-    std::vector<T> flipped(g.c_out * rows);
-    flip_weight(g, weight, flipped.data());
-    conv2d_forward<T>(input_grad_geometry(g), grad_out, flipped.data(), nullptr, grad_x);
+    T* flipped = thread_scratch<T>(2, g.c_out * rows);
+    flip_weight(g, weight, flipped);
+    conv2d_forward<T>(input_grad_geometry(g), grad_out, flipped, nullptr, grad_x);
     grad_x = nullptr;
     if (!grad_weight) return;
   }
@@ -169,7 +172,8 @@ void conv2d_backward(const ConvGeometry& g, const T* x, const T* weight, const T
   const int64_t threads = omp_get_max_threads();
   const int64_t blocks = std::min<int64_t>(cin_g, ceil_div(threads, g.groups));
   const int64_t block_channels = ceil_div(cin_g, blocks);
-  const int64_t tile = tile_size(pointwise ? 1 : block_channels * taps, positions, 1, sizeof(T));
+  const int64_t tile = tile_size(pointwise ? 1 : block_channels * taps, positions, 1, sizeof(T),
+                                 grad_weight ? kMinWeightGradTile : kMinTile);
   const int64_t tiles = ceil_div(positions, tile);
 
 #pragma omp parallel
