@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "autograd/kernels/conv2d_direct.h"
 #include "autograd/kernels/gemm.h"
 #include "autograd/kernels/im2col.h"
 
@@ -104,6 +105,7 @@ bool ConvGeometry::pointwise() const {
 
 template <typename T>
 void conv2d_forward(const ConvGeometry& g, const T* x, const T* weight, const T* bias, T* out) {
+  if (conv2d_direct_applies(g)) return conv2d_direct_forward(g, x, weight, bias, out);
   const int64_t cin_g = g.c_in / g.groups, cout_g = g.c_out / g.groups;
   const int64_t plane = g.height * g.width, positions = g.out_h * g.out_w;
   const int64_t rows = cin_g * g.kernel_h * g.kernel_w;  // K of the GEMM

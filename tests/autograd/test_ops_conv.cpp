@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "autograd/gradcheck.h"
+#include "autograd/kernels/conv2d_direct.h"
 #include "autograd/ops.h"
 #include "tests/autograd/conv_test_util.h"
 
@@ -33,6 +34,9 @@ const std::vector<ConvCase>& conv_cases() {
       {"pointwise_1x1_groups", {2, 4, 3, 5}, {6, 2, 1, 1}, Conv2dOptions::square(1, 0, 1, 2), false},
       {"1x1_stride2_pad1", {2, 3, 5, 6}, {2, 3, 1, 1}, Conv2dOptions::square(2, 1), true},
       {"kernel2x3_stride12", {2, 2, 5, 9}, {3, 2, 2, 3}, {1, 2, 0, 1, 1, 2, 1}, false},
+      // stride 1 with >= 4 output channels per group: the direct kernel, rows wider than one vector of pixels
+      {"direct_wide_dilated", {2, 3, 5, 19}, {5, 3, 3, 3}, {1, 1, 1, 2, 1, 2, 1}, true},
+      {"direct_groups2_kernel3x2", {2, 4, 4, 18}, {8, 2, 3, 2}, {1, 1, 1, 0, 1, 1, 2}, false},
   };
   return cases;
 }
@@ -64,6 +68,20 @@ TEST(Conv2d, ForwardAndBackwardMatchDirectLoops) {
       EXPECT_FALSE(vb.grad().defined());
     }
   }
+}
+
+// The cases above reach both forward kernels: the direct one and im2col + GEMM.
+TEST(Conv2d, CasesCoverTheDirectAndTheGemmKernels) {
+  int direct = 0, gemm = 0;
+  for (const auto& c : conv_cases()) {
+    kernels::ConvGeometry g;
+    g.c_in = c.x[1], g.c_out = c.w[0], g.kernel_h = c.w[2], g.kernel_w = c.w[3];
+    g.stride_y = c.opt.stride_y, g.stride_x = c.opt.stride_x, g.pad_y = c.opt.pad_y, g.pad_x = c.opt.pad_x;
+    g.groups = c.opt.groups;
+    (kernels::conv2d_direct_applies(g) ? direct : gemm) += 1;
+  }
+  EXPECT_GE(direct, 2);
+  EXPECT_GE(gemm, 5);
 }
 
 TEST(Conv2d, GradcheckEveryGeometry) {
