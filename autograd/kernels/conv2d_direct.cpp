@@ -9,13 +9,18 @@
 namespace affctx::kernels {
 namespace {
 
-// Above this many unfolded rows per group the GEMM path reuses each patch enough to win.
+// Above this many unfolded rows per group the GEMM path reuses each patch enough to win (measured on the VGG
+// shapes: 64 and 128 channels x 3x3 run faster direct, 256 is even, 512 is faster through GEMM).
 constexpr int64_t kDirectMaxRows = 1200;
 // Output channels per register block: with one 64-byte vector of pixels each, 8 accumulators.
 constexpr int64_t kChannelBlock = 8;
 
 int64_t ceil_div(int64_t a, int64_t b) { return (a + b - 1) / b; }
 
+// A padded copy larger than this is freed after the call instead of being kept for the next one.
+constexpr size_t kKeptPaddedBytes = size_t(64) << 20;
+
+// The calling thread's buffers, kept between calls so their pages stay mapped.
 template <typename T>
 std::vector<T>& thread_buffer(int slot) {
   thread_local std::vector<T> buffers[2];
@@ -123,6 +128,7 @@ void conv2d_direct_forward(const ConvGeometry& g, const T* x, const T* weight, c
       }
     }
   }
+  if (padded.capacity() * sizeof(T) > kKeptPaddedBytes) std::vector<T>().swap(padded);
 }
 
 template void conv2d_direct_forward<float>(const ConvGeometry&, const float*, const float*, const float*, float*);
