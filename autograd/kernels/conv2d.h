@@ -1,7 +1,9 @@
-// Direct 2-D convolution kernels (cross-correlation, as in every deep-learning framework) over plain NCHW
-// pointers: tiled im2col + GEMM with a bounded per-thread scratch buffer, and no im2col at all for 1x1 stride-1
-// unpadded kernels. A transposed convolution is the adjoint of a convolution, so conv_transpose2d runs on these
-// same three kernels with the roles of input and output swapped.
+// 2-D convolution kernels (cross-correlation, as in every deep-learning framework) over plain NCHW pointers:
+// tiled im2col + GEMM with a bounded per-thread scratch buffer; no im2col at all for 1x1 stride-1 unpadded
+// kernels; a direct register-blocked kernel for stride-1 convolutions with few input channels
+// (conv2d_direct.h). With stride 1 the input gradient is itself a convolution (flipped kernel, "full" padding)
+// and runs through the forward kernels. A transposed convolution is the adjoint of a convolution, so
+// conv_transpose2d runs on these same kernels with the roles of input and output swapped.
 //
 // Threading: each kernel runs one OpenMP loop, with single-threaded GEMMs inside it (see gemm.h). Scatter-adds
 // (col2im) are split over input channels, so no two threads ever add into the same pixel.
