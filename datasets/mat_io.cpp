@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 
@@ -49,11 +50,23 @@ ElementReader element_reader(matio_classes cls) {
   }
 }
 
+// Whether a .mat file is v7.3 (HDF5 inside): its 128-byte header carries version 0x0200 at byte 124, v5 has
+// 0x0100. Anything unreadable counts as v7.3, so the caller takes the HDF5 lock and lets matio report the error.
+bool is_v73_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char header[128];
+  if (!in.read(reinterpret_cast<char*>(header), sizeof(header))) return true;
+  const bool little_endian = header[126] == 'I' && header[127] == 'M';
+  const int version = little_endian ? header[124] | (header[125] << 8) : (header[124] << 8) | header[125];
+  return version != 0x0100;
+}
+
 // Reads gt_label as `planes` CV_8U rows x cols maps from MATLAB's column-major layout: element (r, c, k) sits at
 // r + c*rows + k*rows*cols. Values must be integers in [0, max_value].
 std::vector<cv::Mat> read_gt_label(const std::string& path, int rows, int cols, int planes, int max_value) {
-  // matio may go through HDF5 for a v7.3 file.
-  std::lock_guard<std::recursive_mutex> lock(hdf5_mutex());
+  // matio goes through the (not thread-safe) HDF5 library for a v7.3 file; v5 files are read in parallel.
+  std::unique_lock<std::recursive_mutex> lock(hdf5_mutex(), std::defer_lock);
+  if (is_v73_file(path)) lock.lock();
   MatFile mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
   if (!mat) throw mat_error(path, "cannot open as a MATLAB .mat file (missing or corrupt)");
   MatVar var(Mat_VarRead(mat.get(), kGtLabelVariable));

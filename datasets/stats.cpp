@@ -43,7 +43,7 @@ std::string format_stats(const std::vector<SideStats>& sides) {
   std::ostringstream out;
   char cell[64];
   const auto row = [&](const std::string& name, const std::vector<int>& values) {
-    std::snprintf(cell, sizeof(cell), "  %-12s", name.c_str());
+    std::snprintf(cell, sizeof(cell), "  %-20s", name.c_str());
     out << cell;
     int total = 0;
     for (int v : values) {
@@ -55,7 +55,7 @@ std::string format_stats(const std::vector<SideStats>& sides) {
     out << cell;
   };
   const auto header = [&](const std::string& title) {
-    std::snprintf(cell, sizeof(cell), "%-14s", title.c_str());
+    std::snprintf(cell, sizeof(cell), "%-22s", title.c_str());
     out << cell;
     for (const auto& side : sides) {
       std::snprintf(cell, sizeof(cell), "%8s", side.side.c_str());

@@ -32,13 +32,19 @@ uint64_t mix(uint64_t seed, const std::string& text, uint64_t extra) {
   return splitmix(h ^ extra);
 }
 
-// Smooth noise in [-1, 1]: a coarse random grid, bicubically enlarged.
-cv::Mat smooth_noise(cv::RNG& rng, cv::Size size, int cell) {
-  cv::Mat coarse(std::max(2, size.height / cell + 2), std::max(2, size.width / cell + 2), CV_32F);
+// The working images of one render, kept per thread: allocating them afresh for every frame made page faults
+// the largest cost of generating a dataset (perf: about a fifth of the time).
+struct RenderScratch {
+  cv::Mat height_mm, part_index, coarse, grain_noise, fine_noise, colour, sensor, depth_mm, depth_noise, missing,
+      dropout;
+};
+
+// Smooth noise in [-1, 1] over `size` (a view into `out`): a coarse random grid, bicubically enlarged.
+cv::Mat smooth_noise(cv::RNG& rng, cv::Size size, int cell, cv::Mat& coarse, cv::Mat& out) {
+  coarse.create(std::max(2, size.height / cell + 2), std::max(2, size.width / cell + 2), CV_32F);
   rng.fill(coarse, cv::RNG::UNIFORM, -1.f, 1.f);
-  cv::Mat fine;
-  cv::resize(coarse, fine, cv::Size(coarse.cols * cell, coarse.rows * cell), 0, 0, cv::INTER_CUBIC);
-  return fine(cv::Rect(0, 0, size.width, size.height)).clone();
+  cv::resize(coarse, out, cv::Size(coarse.cols * cell, coarse.rows * cell), 0, 0, cv::INTER_CUBIC);
+  return out(cv::Rect(0, 0, size.width, size.height));
 }
 
 // What the scene of a tool keeps over its frames: the table and where the turntable sits.
@@ -92,8 +98,13 @@ RawFrame render_frame(const Tool& tool, const std::string& tool_name, int frame,
   const float cos_t = std::cos(angle), sin_t = std::sin(angle);
 
   // Geometry: height above the table (mm) and which part covers each pixel.
-  cv::Mat height_mm(height, width, CV_32F, cv::Scalar(0));
-  cv::Mat part_index(height, width, CV_16S, cv::Scalar(-1));
+  thread_local RenderScratch scratch;
+  cv::Mat& height_mm = scratch.height_mm;
+  cv::Mat& part_index = scratch.part_index;
+  height_mm.create(height, width, CV_32F);
+  height_mm.setTo(0);
+  part_index.create(height, width, CV_16S);
+  part_index.setTo(-1);
   const float reach = (tool.radius * fit + 8) * s;
   const float cx = (scene.centre_x + jx) * s, cy = (scene.centre_y + jy) * s;
   const int y0 = std::max(0, static_cast<int>(cy - reach)), y1 = std::min(height, static_cast<int>(cy + reach) + 1);
@@ -148,13 +159,16 @@ RawFrame render_frame(const Tool& tool, const std::string& tool_name, int frame,
   const cv::Vec3f half_vector = cv::normalize(light + cv::Vec3f(0, 0, 1));
   const float exposure = static_cast<float>(rng.uniform(0.85, 1.15));
   const cv::Vec3f tint(static_cast<float>(rng.uniform(0.92, 1.08)), 1.f, static_cast<float>(rng.uniform(0.92, 1.08)));
-  const cv::Mat grain_noise = smooth_noise(pixel_rng, {width, height}, std::max(2, static_cast<int>(24 * s)));
-  const cv::Mat fine_noise = smooth_noise(pixel_rng, {width, height}, std::max(2, static_cast<int>(4 * s)));
+  const cv::Mat grain_noise = smooth_noise(pixel_rng, {width, height}, std::max(2, static_cast<int>(24 * s)),
+                                           scratch.coarse, scratch.grain_noise);
+  const cv::Mat fine_noise = smooth_noise(pixel_rng, {width, height}, std::max(2, static_cast<int>(4 * s)),
+                                          scratch.coarse, scratch.fine_noise);
   const float shadow_dx = -light[0] / std::max(0.2f, light[2]) * 0.25f * s;
   const float shadow_dy = -light[1] / std::max(0.2f, light[2]) * 0.25f * s;
   const float grain_c = std::cos(scene.grain_angle), grain_s = std::sin(scene.grain_angle);
 
-  cv::Mat colour(height, width, CV_32FC3);
+  cv::Mat& colour = scratch.colour;
+  colour.create(height, width, CV_32FC3);
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       const int k = part_index.at<int16_t>(y, x);
@@ -187,16 +201,19 @@ RawFrame render_frame(const Tool& tool, const std::string& tool_name, int frame,
       colour.at<cv::Vec3f>(y, x) = {c[0] * tint[0] + specular, c[1] * tint[1] + specular, c[2] * tint[2] + specular};
     }
   }
-  cv::Mat sensor(height, width, CV_32FC3);
+  cv::Mat& sensor = scratch.sensor;
+  sensor.create(height, width, CV_32FC3);
   pixel_rng.fill(sensor, cv::RNG::NORMAL, 0.f, 3.f);
-  colour += sensor;
+  cv::add(colour, sensor, colour);
   colour.convertTo(out.bgr, CV_8UC3);  // saturates to 0..255
 
   // Depth: the tilted table plane minus the heights, Kinect-like noise growing with depth squared, quantised to
   // millimetres; missing pixels along depth edges (and the projector's shadow beside raised parts), a few
   // dropout blobs, and an invalid strip at the left border as in registered Kinect depth.
-  cv::Mat depth_mm(height, width, CV_32F);
-  cv::Mat depth_noise(height, width, CV_32F);
+  cv::Mat& depth_mm = scratch.depth_mm;
+  cv::Mat& depth_noise = scratch.depth_noise;
+  depth_mm.create(height, width, CV_32F);
+  depth_noise.create(height, width, CV_32F);
   pixel_rng.fill(depth_noise, cv::RNG::NORMAL, 0.f, 1.f);
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
@@ -207,9 +224,12 @@ RawFrame render_frame(const Tool& tool, const std::string& tool_name, int frame,
       depth_mm.at<float>(y, x) = d + sigma * depth_noise.at<float>(y, x);
     }
   }
-  cv::Mat missing(height, width, CV_8U, cv::Scalar(0));
+  cv::Mat& missing = scratch.missing;
+  missing.create(height, width, CV_8U);
+  missing.setTo(0);
   const int shadow_px = std::max(1, static_cast<int>(std::lround(5 * s)));
-  cv::Mat dropout(height, width, CV_32F);
+  cv::Mat& dropout = scratch.dropout;
+  dropout.create(height, width, CV_32F);
   pixel_rng.fill(dropout, cv::RNG::UNIFORM, 0.f, 1.f);
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {

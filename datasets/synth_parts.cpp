@@ -256,9 +256,9 @@ Tool build_tool(const std::string& category, Rng& rng) {
   } else if (category == "bowl") {
     add_container(tool, rng, u(rng, 85, 110), u(rng, 6, 9), u(rng, 50, 70), false, false);
   } else if (category == "cup") {
-    add_container(tool, rng, u(rng, 45, 58), u(rng, 14, 20), u(rng, 85, 110), true, false);
+    add_container(tool, rng, u(rng, 55, 70), u(rng, 16, 22), u(rng, 85, 110), true, false);
   } else if (category == "mug") {
-    add_container(tool, rng, u(rng, 45, 58), u(rng, 14, 20), u(rng, 85, 110), true, true);
+    add_container(tool, rng, u(rng, 55, 70), u(rng, 16, 22), u(rng, 85, 110), true, true);
   } else if (category == "pot") {
     add_container(tool, rng, u(rng, 80, 105), u(rng, 16, 22), u(rng, 100, 130), true, false);
   } else {
