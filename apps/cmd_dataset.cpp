@@ -37,6 +37,7 @@ affctx::apps::Registration reg(
         if (std::sscanf(args->size.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w <= 0 || h <= 0)
           throw std::runtime_error("--size must be WxH, e.g. 640x480; got '" + args->size + "'");
         std::vector<SideStats> sides;
+        std::vector<std::string> incomplete;  // frames skipped at indexing (missing files), the same for both sides
         std::string root;
         for (Side side : {Side::kTrain, Side::kTest}) {
           DatasetOptions options;
@@ -48,9 +49,12 @@ affctx::apps::Registration reg(
           options.expected_height = h;
           UmdDataset dataset(options);
           root = dataset.root();
+          if (side == Side::kTrain) incomplete = dataset.bad_frames();
           sides.push_back(compute_side_stats(dataset));
         }
         std::cout << "dataset " << root << ", split '" << args->split << "'\n" << format_stats(sides);
+        if (!incomplete.empty()) std::cout << incomplete.size() << " frame(s) with missing files skipped:\n";
+        for (const auto& message : incomplete) std::cout << "  " << message << "\n";
       });
     });
 

@@ -120,6 +120,9 @@ SampleCache::SampleCache(const std::string& dir, const std::string& key) {
   if (fs::exists(path_)) {
     file_ = H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
     if (file_ >= 0 && read_string_attribute(file_, kKeyAttribute) == key) return;
+    // A sound HDF5 file that will not open is most likely held (locked) by another process: leave it alone.
+    if (file_ < 0 && H5Fis_hdf5(path_.c_str()) > 0)
+      throw CacheBusyError("cache '" + path_ + "' cannot be opened (in use by another process?)");
     std::cerr << "affctx: warning: cache '" << path_ << "' is unreadable or was made with other settings; "
               << "rebuilding it\n";
     if (file_ >= 0) H5Fclose(file_);

@@ -7,16 +7,24 @@
 
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "datasets/umd_sample.h"
 
 namespace affctx::datasets {
 
+// The cache file exists and is HDF5 but cannot be opened, typically because another process holds it.
+class CacheBusyError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 class SampleCache {
  public:
-  // Opens (or creates, atomically) <dir>/umd_<hash of key>.h5. A file that cannot be opened or holds another
-  // key is replaced, with a warning on stderr. Throws std::runtime_error naming the file when it cannot be made.
+  // Opens (or creates, atomically) <dir>/umd_<hash of key>.h5. A damaged file or one that holds another key is
+  // replaced, with a warning on stderr; a sound one that will not open (held by another process) throws
+  // CacheBusyError. Throws std::runtime_error naming the file when it cannot be made.
   SampleCache(const std::string& dir, const std::string& key);
   ~SampleCache();
   SampleCache(const SampleCache&) = delete;

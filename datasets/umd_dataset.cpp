@@ -1,6 +1,7 @@
 #include "datasets/umd_dataset.h"
 
 #include <filesystem>
+#include <iostream>
 #include <sstream>
 
 #include "datasets/cache.h"
@@ -12,7 +13,14 @@ UmdDataset::UmdDataset(DatasetOptions options) : options_(std::move(options)) {
   FrameIndex index = index_frames(root_, options_.skip_bad);
   bad_frames_ = index.incomplete;
   for (size_t i : select_split(root_, index, options_.split, options_.side)) frames_.push_back(index.frames[i]);
-  if (!options_.cache_dir.empty()) cache_ = std::make_unique<SampleCache>(options_.cache_dir, cache_key());
+  if (!options_.cache_dir.empty()) {
+    try {
+      cache_ = std::make_unique<SampleCache>(options_.cache_dir, cache_key());
+    } catch (const CacheBusyError& e) {
+      // Slower but correct: decode every frame.
+      std::cerr << "affctx: warning: " << e.what() << "; going on without the cache\n";
+    }
+  }
 }
 
 UmdDataset::~UmdDataset() = default;

@@ -25,7 +25,7 @@ struct DatasetOptions {
   bool skip_bad = false;   // a bad frame is a warning and skipped (counted in bad_frame_summary()), not an error
   int expected_width = kUmdWidth;    // every file of a frame must have this size
   int expected_height = kUmdHeight;
-  std::string cache_dir;   // empty: no cache
+  std::string cache_dir;   // empty: no cache (also when the cache file is held by another process: a warning)
 };
 
 class SampleCache;
