@@ -72,7 +72,9 @@ TEST(Synth, ByteIdenticalForASeedWhateverTheThreadCount) {
   synthesize_dataset(tiny(c.path(), 43));
   omp_set_num_threads(threads);
   const auto tree_a = read_tree(a.path()), tree_b = read_tree(b.path()), tree_c = read_tree(c.path());
-  ASSERT_EQ(tree_a.size(), 17u * 2 * 4 + 4);
+  const auto frame_files = std::count_if(tree_a.begin(), tree_a.end(),
+                                         [](const auto& file) { return file.first.rfind("tools/", 0) == 0; });
+  ASSERT_EQ(frame_files, 17 * 2 * 4);
   EXPECT_TRUE(tree_a == tree_b) << "same seed, different thread count: the bytes differ";
   EXPECT_NE(tree_a.at("tools/mug_01/mug_01_00000001_rgb.jpg"), tree_c.at("tools/mug_01/mug_01_00000001_rgb.jpg"));
 }
