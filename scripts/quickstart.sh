@@ -27,7 +27,8 @@ step "op benchmarks (conv2d at VGG shapes, GEMM)"
 
 if [ ! -f "$data/tool_categories.txt" ]; then
   step "generating the synthetic dataset (17 categories x 3 tools x 20 frames) in $data"
-  "$bin" synth --out "$data"
+  # tool_categories.txt is written after every frame: without it the folder holds an interrupted run, redone.
+  "$bin" synth --out "$data" --force
 else
   step "synthetic dataset already in $data"
 fi
