@@ -1,14 +1,19 @@
 # CPU-scale AffContext: the paper's network with narrower layers and smaller images, sized to train in minutes on
-# 2 cores. It departs from the paper in scale only (and a higher learning rate with warm-up and clipping, because
-# it trains from scratch without ImageNet weights); the switches mean the same.
+# 2 cores. Departures from the paper, all for scale: an eighth of VGG-16's width, 320x240 inputs, a 56x56 mask,
+# backbone stride 8 (the fourth max-pool dropped, so that the objects, ~40-250 px at this size, span several
+# feature cells), GroupNorm after the convs of the backbone and the mask branch, and a higher learning rate with warm-up and clipping because it trains from scratch without
+# ImageNet weights. The variant switches mean the same as in the paper.
 base: base_paper.yaml
 data:
-  shorter_side: 120
-  max_side: 200
+  shorter_side: 240
+  max_side: 320
+  cache_dir: data/cache         # preprocessed frames are decoded once, then read back from HDF5
 model:
-  backbone_width: 0.25          # 16, 32, 64, 128, 128 channels
+  backbone_width: 0.125         # 8, 16, 32, 64, 64 channels
+  backbone_pools: 3             # stride 8
+  norm: group                   # GroupNorm (8 groups) after each conv: from scratch, the plain net learns too slowly
   rpn_channels: 128
-  anchor_scales: [2, 4, 8]      # 32, 64, 128 px: the objects at 160x120
+  anchor_scales: [4, 8, 16, 32] # x the stride 8: 32, 64, 128, 256 px
   rpn_pre_nms_train: 2000
   rpn_post_nms_train: 300
   rpn_pre_nms_test: 1000

@@ -23,7 +23,10 @@ model:
   multi_ranks: 3
   attention_alpha: scalar       # scalar (paper, init 0) | per_channel (public code, init 1)
   backbone_width: 1.0
-  input_std: 60                 # from-scratch init: conv1_1 scaled to the input's magnitude (1 for ImageNet weights)
+  backbone_pools: 4             # VGG-16's 4 max-pools: stride 16
+  norm: none                    # none (paper) | group: GroupNorm after each conv of backbone and mask branch
+  norm_groups: 8
+  input_std: 60                 # from scratch: the input is divided by 60 (1 for ImageNet weights, raw pixels)
   rpn_channels: 512
   anchor_scales: [2, 4, 8, 16, 32]
   anchor_ratios: [0.5, 1, 2]

@@ -20,7 +20,7 @@ constexpr int kObjectColumn = 4;  // class-specific deltas: columns 4..7 belong 
 
 AnchorOptions anchor_options(const AffContextConfig& c) {
   AnchorOptions o;
-  o.base_size = c.feat_stride;
+  o.base_size = c.feat_stride();
   o.ratios.assign(c.anchor_ratios.begin(), c.anchor_ratios.end());
   o.scales.assign(c.anchor_scales.begin(), c.anchor_scales.end());
   return o;
@@ -29,7 +29,7 @@ AnchorOptions anchor_options(const AffContextConfig& c) {
 RoIAlignOptions roi_options(const AffContextConfig& c) {
   RoIAlignOptions o;
   o.pooled_height = o.pooled_width = c.roi_size;
-  o.spatial_scale = 1.0f / static_cast<float>(c.feat_stride);
+  o.spatial_scale = 1.0f / static_cast<float>(c.feat_stride());
   o.sampling_ratio = c.roi_sampling_ratio;
   o.aligned = c.roi_aligned;
   return o;
@@ -87,6 +87,9 @@ void AffContextConfig::validate() const {
     fail("attention_alpha", "expected 'scalar' or 'per_channel', got '" + attention_alpha + "'");
   if (backbone_width <= 0 || backbone_width > 4) fail("backbone_width", "must be in (0, 4]");
   if (input_std <= 0) fail("input_std", "must be > 0");
+  if (norm != "none" && norm != "group") fail("norm", "expected 'none' or 'group', got '" + norm + "'");
+  if (norm_groups < 1) fail("norm_groups", "must be >= 1");
+  if (backbone_pools < 1 || backbone_pools > 4) fail("backbone_pools", "must be in [1, 4]");
   if (anchor_scales.empty() || anchor_ratios.empty()) fail("anchor_scales", "anchor scales and ratios must be non-empty");
   if (multi && multi_ranks < 1) fail("multi_ranks", "must be >= 1");
   if (roi_size < 1) fail("roi_size", "must be >= 1");
@@ -99,7 +102,8 @@ void AffContextConfig::validate() const {
 AffContext::AffContext(const AffContextConfig& config, Rng& rng) : config_(config) {
   config_.validate();
   base_anchors_ = generate_anchors(anchor_options(config_));
-  backbone_ = std::make_unique<Vgg16>(config_.backbone_width, config_.input_std, rng);
+  backbone_ = std::make_unique<Vgg16>(config_.backbone_width, config_.input_std, config_.backbone_pools,
+                                      config_.norm_groups_or_zero(), rng);
   const int c = backbone_->out_channels();
   rpn_ = std::make_unique<RpnHead>(c, config_.rpn_channels, static_cast<int>(base_anchors_.size()), rng);
   detection_ = std::make_unique<DetectionHead>(c, config_, rng);
@@ -127,7 +131,7 @@ LossTerms AffContext::forward_train(const Tensor& image, float image_scale, cons
 
   Variable features = backbone_->forward(Variable(image));
   const RpnOutput rpn = rpn_->forward(features);
-  const std::vector<Box> anchors = shift_anchors(base_anchors_, rpn.height, rpn.width, c.feat_stride);
+  const std::vector<Box> anchors = shift_anchors(base_anchors_, rpn.height, rpn.width, c.feat_stride());
   const std::vector<Box> gt_boxes{gt.box};
 
   // ---- L_rpn ----
@@ -218,7 +222,7 @@ AffordanceMaps AffContext::infer(const Tensor& image, float image_scale, int out
 
   Variable features = backbone_->forward(Variable(image));
   const RpnOutput rpn = rpn_->forward(features);
-  const std::vector<Box> anchors = shift_anchors(base_anchors_, rpn.height, rpn.width, c.feat_stride);
+  const std::vector<Box> anchors = shift_anchors(base_anchors_, rpn.height, rpn.width, c.feat_stride());
   ProposalOptions po{c.rpn_pre_nms_test, c.rpn_post_nms_test, static_cast<float>(c.rpn_nms),
                      static_cast<float>(c.rpn_min_size)};
   const std::vector<float> rpn_scores = object_probabilities(rpn.logits.value());

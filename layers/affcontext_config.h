@@ -26,16 +26,22 @@ struct AffContextConfig {
 
   // ---- backbone: VGG-16 conv1_1..conv5_3, stride 16 ----
   double backbone_width = 1.0;    // multiplies 64,128,256,512,512
-  // Typical magnitude of the mean-subtracted input (raw 0..255 units, as in the Caffe code). From-scratch training
-  // divides conv1_1's He initialisation by it so the first activations are O(1); 1 = plain He (as for ImageNet
-  // weights, which are calibrated to raw pixel units).
+  // Typical magnitude of the mean-subtracted input (raw 0..255 units, as in the Caffe code). The backbone divides
+  // its input by it, so that from-scratch He-initialised layers see O(1) activations; 1 keeps raw pixel units (as
+  // ImageNet-trained VGG weights expect).
   double input_std = 1.0;
+  int backbone_pools = 4;         // 4: stride 16 (paper); 3: stride 8 (CPU-scale configs, see Vgg16)
+  // Normalisation after each conv of the backbone and the mask branch: "none" (the paper) or "group" (GroupNorm,
+  // a departure that the from-scratch CPU configs use, see layers/group_norm.h).
+  std::string norm = "none";
+  int norm_groups = 8;
+  int norm_groups_or_zero() const { return norm == "group" ? norm_groups : 0; }
 
   // ---- RPN ----
   int rpn_channels = 512;
   std::vector<double> anchor_scales{2, 4, 8, 16, 32};
   std::vector<double> anchor_ratios{0.5, 1, 2};
-  int feat_stride = 16;
+  int feat_stride() const { return 1 << backbone_pools; }  // also the anchors' base size
   int rpn_batch = 256;
   double rpn_fg_fraction = 0.5;
   double rpn_positive_iou = 0.7;

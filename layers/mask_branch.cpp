@@ -33,18 +33,32 @@ MaskBranch::MaskBranch(int c_in, const AffContextConfig& config, Rng& rng) {
   register_module("conv_c2", *conv_c2_);
   register_module("deconv3", *deconv3_);
   register_module("classifier", *classifier_);
+  if (config.norm_groups_or_zero() > 0) {
+    const int widths[6] = {c, c, c, c, f, f};
+    const char* names[6] = {"reduce_gn", "conv_a_gn", "conv_b1_gn", "conv_b2_gn", "conv_c1_gn", "conv_c2_gn"};
+    for (int i = 0; i < 6; ++i) {
+      norms_.push_back(std::make_unique<GroupNorm>(widths[i], config.norm_groups));
+      register_module(names[i], *norms_.back());
+    }
+  }
+}
+
+Variable MaskBranch::conv_relu(const Conv2d& conv, size_t index, const Variable& x) const {
+  Variable y = conv.forward(x);
+  if (!norms_.empty()) y = norms_[index]->forward(y);
+  return relu(y);
 }
 
 Variable MaskBranch::forward(const Variable& roi_features) const {
-  Variable x = relu(reduce_->forward(roi_features));
-  x = relu(conv_a_->forward(x));
+  Variable x = conv_relu(*reduce_, 0, roi_features);
+  x = conv_relu(*conv_a_, 1, x);
   x = deconv1_->forward(x);                 // [F, c, attention_size, attention_size]
-  x = relu(conv_b1_->forward(x));
-  x = relu(conv_b2_->forward(x));
+  x = conv_relu(*conv_b1_, 2, x);
+  x = conv_relu(*conv_b2_, 3, x);
   if (attention_) x = attention_->forward(x);
   x = deconv2_->forward(x);
-  x = relu(conv_c1_->forward(x));
-  x = relu(conv_c2_->forward(x));
+  x = conv_relu(*conv_c1_, 4, x);
+  x = conv_relu(*conv_c2_, 5, x);
   x = deconv3_->forward(x);                 // [F, f, mask_size, mask_size]
   return classifier_->forward(x);
 }

@@ -25,6 +25,9 @@ AffContextConfig read_model(Config& c) {
   m.attention_alpha = c.get<std::string>(p + "attention_alpha", m.attention_alpha, {"scalar", "per_channel"});
   m.backbone_width = c.get<double>(p + "backbone_width", m.backbone_width, 0.01, 4.0);
   m.input_std = c.get<double>(p + "input_std", m.input_std, 1e-6, 1e6);
+  m.norm = c.get<std::string>(p + "norm", m.norm, {"none", "group"});
+  m.norm_groups = c.get<int>(p + "norm_groups", m.norm_groups, 1, 1024);
+  m.backbone_pools = c.get<int>(p + "backbone_pools", m.backbone_pools, 1, 4);
   m.rpn_channels = c.get<int>(p + "rpn_channels", m.rpn_channels, 1, 8192);
   m.anchor_scales = c.get<std::vector<double>>(p + "anchor_scales", m.anchor_scales);
   m.anchor_ratios = c.get<std::vector<double>>(p + "anchor_ratios", m.anchor_ratios);

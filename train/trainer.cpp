@@ -89,7 +89,12 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
   if (ex.model.attribute) terms.push_back("attribute");
   terms.push_back("mask");
   terms.push_back("total");
-  LossLog loss_log(ex.output_dir / "loss.csv", terms,
+  const std::vector<std::string> log_columns = [&] {
+    std::vector<std::string> c = terms;
+    c.push_back("grad_norm");  // global gradient norm before clipping: the first thing to look at when it diverges
+    return c;
+  }();
+  LossLog loss_log(ex.output_dir / "loss.csv", log_columns,
                    options.resume ? std::optional<int64_t>(start) : std::nullopt);
 
   ProgressOptions progress_options;
@@ -148,8 +153,9 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
       }
       losses.total.backward();
       const double lr = schedule.lr_at(it);
+      SgdStepStats step_stats;
       try {
-        sgd.step(static_cast<float>(lr));
+        step_stats = sgd.step(static_cast<float>(lr));
       } catch (const std::runtime_error& e) {
         throw std::runtime_error("train: iteration " + iteration_text(it + 1) + ": " + e.what() +
                                  "; the last good checkpoint is in " + checkpoints.folder().string());
@@ -158,6 +164,7 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
       ++it;
       ++done_here;
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ti).count();
+      values.push_back(step_stats.grad_norm);
       loss_log.append(it, values, lr, seconds);
       progress.update(it, named, lr, seconds);
       const bool stop = stop_requested() || (options.stop_after > 0 && done_here >= options.stop_after);
