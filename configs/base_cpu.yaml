@@ -28,8 +28,8 @@ model:
   score_threshold: 0.5
 solver:
   lr: 0.01
-  epochs: 12
-  lr_step_epochs: 8
+  epochs: 6                     # ~14 min on 2 idle cores (see README)
+  lr_step_epochs: 4
   warmup_iterations: 200
   clip_grad_norm: 20
   lr_mult:                      # from scratch, conv1 and conv2 must learn too
