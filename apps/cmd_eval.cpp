@@ -88,7 +88,9 @@ void run_eval(const EvalArgs& args) {
   progress.finish();
   const nlohmann::json scores =
       report.finish({{"timing", {{"inference_seconds", inference_seconds},
-                                 {"inference_images_per_second", count / std::max(1e-9, inference_seconds)}}}});
+                                 {"inference_images_per_second", count / std::max(1e-9, inference_seconds)}}},
+                     // `affctx tables --aggregate-seeds` groups runs by the fingerprint and reports the seeds
+                     {"training", {{"seed", ex.seed}, {"config_fingerprint", train::config_fingerprint(ex)}}}});
   std::cout << "\nweighted F-measure (" << info.side << ", " << count << " images):\n";
   for (const auto& key : eval::affordance_keys()) {
     const auto& v = scores["fmeasure"][std::string(key)];

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -99,13 +100,6 @@ std::string mark(const std::string& yes_no, TableFormat format) {
   return "";
 }
 
-std::string run_note(const EvaluatedRun& run) {
-  std::ostringstream note;
-  note << run.dir.string() << ": computed on " << (run.data_kind == "umd" ? "real UMD" : "synthetic")
-       << " data, " << run.split << " split, " << run.side << " side, " << run.images << " images"
-       << (run.legacy_umd_averaging ? ", legacy UMD-script averaging" : "");
-  return note.str();
-}
 
 // paper_tables.csv's `table` key, the paper's caption, and whether the table has the ablation's columns.
 struct TableSpec {
@@ -233,6 +227,19 @@ EvaluatedRun read_evaluated_run(const std::filesystem::path& run_dir) {
       if (!variant[key].is_boolean()) throw std::runtime_error(where + ": \"variant." + key + "\" must be a boolean");
       *field = variant[key].get<bool>();
     }
+    nlohmann::json identity = variant;  // the paths differ from seed to seed; what they point at is compared below
+    identity.erase("config");
+    identity.erase("weights");
+    run.variant_key = identity.dump();
+  }
+  if (j.contains("training")) {
+    const auto& training = j["training"];
+    const std::string at = where + " \"training\"";
+    if (training.contains("seed")) {
+      if (!training["seed"].is_number_unsigned()) throw std::runtime_error(at + ": \"seed\" must be a whole number");
+      run.seed = training["seed"].get<uint64_t>();
+    }
+    if (training.contains("config_fingerprint")) run.config_fingerprint = require_string(training, "config_fingerprint", at);
   }
   std::tie(run.fmeasure, run.fmeasure_average) = read_score_table(j, "fmeasure", where);
   if (j.contains("ranked")) {
@@ -249,10 +256,32 @@ TableFormat parse_table_format(const std::string& name) {
   throw std::invalid_argument("unknown table format \"" + name + "\" (use md or latex)");
 }
 
-std::string render_tables(const std::vector<PublishedRow>& published, const std::vector<EvaluatedRun>& runs,
-                          TableFormat format) {
+const std::vector<std::string>& table_keys() {
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k;
+    for (const auto& spec : kTables) k.emplace_back(spec.key);
+    return k;
+  }();
+  return keys;
+}
+
+std::string data_note(const EvaluatedRun& run) {
+  std::ostringstream note;
+  note << "computed on " << (run.data_kind == "umd" ? "real UMD" : "synthetic") << " data, " << run.split
+       << " split, " << run.side << " side, " << run.images << " images"
+       << (run.legacy_umd_averaging ? ", legacy UMD-script averaging" : "");
+  return note.str();
+}
+
+std::string render_rows(const std::vector<PublishedRow>& published, const std::vector<OurRow>& rows,
+                        TableFormat format, const std::vector<std::string>& only) {
+  for (const auto& key : only) {
+    if (std::find(table_keys().begin(), table_keys().end(), key) == table_keys().end())
+      throw std::invalid_argument("unknown table \"" + key + "\" (use fmeasure, ranked or ablation)");
+  }
   std::string out;
   for (const auto& spec : kTables) {
+    if (!only.empty() && std::find(only.begin(), only.end(), spec.key) == only.end()) continue;
     Layout t;
     t.title = spec.title;
     t.header.push_back("Method");
@@ -274,26 +303,46 @@ std::string render_tables(const std::vector<PublishedRow>& published, const std:
       cells.insert(cells.end(), row.scores.begin(), row.scores.end());
       t.published.push_back(std::move(cells));
     }
-    for (const auto& run : runs) {
+    for (const auto& row : rows) {
       const bool is_ranked = std::string(spec.key) == "ranked";
-      if (is_ranked && !run.ranked) continue;
-      if (spec.ablation && !(run.attention && run.attribute)) continue;
-      t.notes.push_back(run_note(run));
+      if (is_ranked && !row.ranked) continue;
+      if (spec.ablation && !(row.attention && row.attribute)) continue;
+      t.notes.push_back(row.note);
       const std::string marker = format == TableFormat::latex ? "$^{" + std::to_string(t.notes.size()) + "}$"
                                                               : " [" + std::to_string(t.notes.size()) + "]";
-      std::vector<std::string> cells{method_cell(run.method + " (ours)") + marker};
+      std::vector<std::string> cells{method_cell(row.method) + marker};
       if (spec.ablation) {
-        cells.push_back(mark(*run.attention ? "yes" : "no", format));
-        cells.push_back(mark(*run.attribute ? "yes" : "no", format));
+        cells.push_back(mark(*row.attention ? "yes" : "no", format));
+        cells.push_back(mark(*row.attribute ? "yes" : "no", format));
       }
-      const AffordanceScores& scores = is_ranked ? *run.ranked : run.fmeasure;
-      for (const auto& s : scores) cells.push_back(format_ours(s, format));
-      cells.push_back(format_ours(is_ranked ? run.ranked_average : run.fmeasure_average, format));
+      const auto& scores = is_ranked ? *row.ranked : row.fmeasure;
+      cells.insert(cells.end(), scores.begin(), scores.end());
       t.ours.push_back(std::move(cells));
     }
     out += format == TableFormat::latex ? to_latex(t) : to_markdown(t);
   }
   return out;
+}
+
+std::string render_tables(const std::vector<PublishedRow>& published, const std::vector<EvaluatedRun>& runs,
+                          TableFormat format, const std::vector<std::string>& only) {
+  std::vector<OurRow> rows;
+  for (const auto& run : runs) {
+    OurRow row;
+    row.method = run.method + " (ours)";
+    row.attention = run.attention;
+    row.attribute = run.attribute;
+    row.note = run.dir.string() + ": " + data_note(run);
+    for (int a = 0; a < kNumAffordances; ++a) row.fmeasure[a] = format_ours(run.fmeasure[a], format);
+    row.fmeasure[kNumAffordances] = format_ours(run.fmeasure_average, format);
+    if (run.ranked) {
+      row.ranked.emplace();
+      for (int a = 0; a < kNumAffordances; ++a) (*row.ranked)[a] = format_ours((*run.ranked)[a], format);
+      (*row.ranked)[kNumAffordances] = format_ours(run.ranked_average, format);
+    }
+    rows.push_back(std::move(row));
+  }
+  return render_rows(published, rows, format, only);
 }
 
 std::filesystem::path find_data_dir(const std::vector<std::filesystem::path>& candidates) {

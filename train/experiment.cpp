@@ -1,5 +1,9 @@
 #include "train/experiment.h"
 
+#include <yaml-cpp/yaml.h>
+
+#include <cstdint>
+#include <cstdio>
 #include <limits>
 
 namespace affctx::train {
@@ -163,6 +167,25 @@ std::vector<ParamGroupRule> parameter_rules(const SolverSpec& solver, const std:
       out.push_back({name, group_mult(name) * static_cast<float>(solver.bias_lr_mult), 0.0f});
   }
   return out;
+}
+
+std::string config_fingerprint(const Experiment& experiment) {
+  YAML::Node root = YAML::Load(experiment.resolved_yaml);
+  if (root.IsMap()) {
+    root.remove("seed");
+    root.remove("output_dir");
+  }
+  YAML::Emitter canonical;
+  canonical << root;
+  // FNV-1a: stable across compilers and runs, unlike std::hash; collisions do not matter at this scale.
+  uint64_t hash = 14695981039346656037ULL;
+  for (const char c : std::string(canonical.c_str())) {
+    hash ^= static_cast<unsigned char>(c);
+    hash *= 1099511628211ULL;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash));
+  return hex;
 }
 
 }  // namespace affctx::train

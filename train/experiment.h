@@ -57,6 +57,10 @@ Experiment read_experiment(Config& config, const std::filesystem::path& config_p
 // Loads `path` with `overrides` ("solver.lr=0.0005") and reads it.
 Experiment load_experiment(const std::filesystem::path& path, const std::vector<std::string>& overrides = {});
 
+// A 16-hex-digit digest of the resolved config with `seed` and `output_dir` left out: runs that differ only in
+// their seed (and folder) share it, any other difference changes it. Seed sweeps are grouped by it.
+std::string config_fingerprint(const Experiment& experiment);
+
 // The SGD parameter-group rules of the solver for these parameters: the lr_mult prefixes, and for every bias
 // the Caffe convention of the public code (bias_lr_mult times its group's rate, no weight decay).
 std::vector<ParamGroupRule> parameter_rules(const SolverSpec& solver, const std::vector<NamedParameter>& params);
