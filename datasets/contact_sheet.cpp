@@ -48,7 +48,7 @@ void write_contact_sheet(const std::string& path, const std::vector<ContactSheet
   std::vector<unsigned char> png;
   if (!cv::imencode(".png", make_contact_sheet(entries, columns, thumb_width), png))
     throw std::runtime_error("cannot encode the contact sheet '" + path + "'");
-  write_bytes_atomically(path, png);
+  write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 }  // namespace affctx::datasets

@@ -318,7 +318,7 @@ SynthReport synthesize_dataset(const SynthOptions& options) {
   }
   for (const auto& category : umd_categories()) categories << category.name << "\n";
   const auto write_text = [&](const char* name, const std::string& text) {
-    write_bytes_atomically((root / name).string(), std::vector<unsigned char>(text.begin(), text.end()));
+    write_file_atomically(root / name, text);
   };
   write_text(kInstanceSplitFile, instance_split.str());
   write_text(kNovelSplitFile, novel_split.str());

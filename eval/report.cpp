@@ -1,5 +1,7 @@
 #include "eval/report.h"
 
+#include "datasets/atomic_file.h"
+
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -113,21 +115,6 @@ cv::Mat render_comparison(const cv::Mat& bgr, const cv::Mat& pred_label, const c
   return both;
 }
 
-void write_file_atomically(const std::filesystem::path& path, std::string_view bytes) {
-  std::error_code ec;
-  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
-  if (ec) throw std::runtime_error("cannot create folder " + path.parent_path().string() + ": " + ec.message());
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) throw std::runtime_error("writing " + tmp.string() + " failed (disk full?)");
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
-}
 
 nlohmann::json scores_to_json(const RunInfo& info, size_t images, const ProtocolTable& fmeasure,
                               const std::optional<ProtocolTable>& ranked, bool legacy_umd_averaging) {

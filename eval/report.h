@@ -86,8 +86,6 @@ cv::Mat render_comparison(const cv::Mat& bgr, const cv::Mat& pred_label, const c
 nlohmann::json scores_to_json(const RunInfo& info, size_t images, const ProtocolTable& fmeasure,
                               const std::optional<ProtocolTable>& ranked, bool legacy_umd_averaging);
 
-// Writes bytes to path through a temporary file in the same folder and a rename; throws std::runtime_error
-// naming the path on failure. Creates the parent folder.
-void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
+
 
 }  // namespace affctx::eval

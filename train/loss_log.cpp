@@ -4,7 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "train/atomic_file.h"
+#include "datasets/atomic_file.h"
 
 namespace affctx {
 namespace train {

@@ -9,7 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "train/atomic_file.h"
+#include "datasets/atomic_file.h"
 
 namespace affctx {
 namespace train {

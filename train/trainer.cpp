@@ -7,7 +7,7 @@
 
 #include "datasets/prefetch.h"
 #include "layers/affcontext.h"
-#include "train/atomic_file.h"
+#include "datasets/atomic_file.h"
 #include "train/checkpoint.h"
 #include "train/loss_log.h"
 #include "train/loss_plot.h"

@@ -5,7 +5,7 @@
 #include <set>
 #include <sstream>
 
-#include "train/atomic_file.h"
+#include "datasets/atomic_file.h"
 
 namespace affctx {
 namespace train {
