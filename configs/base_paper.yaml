@@ -9,6 +9,7 @@ data:
   split_seed: 0                 # only for split: image
   depth_mode: minmax            # minmax (per image, over valid pixels) | fixed (depth_range_mm)
   depth_range_mm: [300, 1500]
+  frame_size: [640, 480]        # width, height of every frame's files (the UMD Kinect frames)
   shorter_side: 600
   max_side: 1000
   flip: true                    # horizontal flips double the training set

@@ -5,6 +5,9 @@
 namespace affctx::train {
 namespace {
 
+using datasets::kUmdHeight;
+using datasets::kUmdWidth;
+
 constexpr double kHuge = std::numeric_limits<double>::max();
 
 DeconvSpec read_deconv(Config& c, const std::string& key, const DeconvSpec& fallback) {
@@ -68,7 +71,11 @@ AffContextConfig read_model(Config& c) {
   try {
     m.validate();
   } catch (const std::invalid_argument& e) {
-    throw ConfigError(std::string("model: ") + e.what());
+    // validate() names the field first ("model.deconv1: ..."): point at the line that set it.
+    const std::string what = e.what();
+    const std::string key = what.substr(0, what.find(':'));
+    const std::string where = c.origin(key);
+    throw ConfigError((where.empty() ? std::string("model") : where) + ": " + what);
   }
   return m;
 }
@@ -87,6 +94,13 @@ datasets::DatasetOptions read_data(Config& c, const std::filesystem::path& confi
     throw ConfigError(c.origin("data.depth_range_mm") + ": data.depth_range_mm: expected [near, far] with near < far");
   d.preprocess.fixed_min_mm = static_cast<float>(range[0]);
   d.preprocess.fixed_max_mm = static_cast<float>(range[1]);
+  // Every file of every frame must have this size (the real UMD frames are 640x480; `affctx synth` can write
+  // smaller ones), so a stray file of another size is an error naming it rather than a silent resize.
+  const std::vector<int> frame_size = c.get<std::vector<int>>("data.frame_size", {kUmdWidth, kUmdHeight});
+  if (frame_size.size() != 2 || frame_size[0] < 1 || frame_size[1] < 1)
+    throw ConfigError(c.origin("data.frame_size") + ": data.frame_size: expected [width, height] with both >= 1");
+  d.expected_width = frame_size[0];
+  d.expected_height = frame_size[1];
   d.preprocess.shorter_side = c.get<int>("data.shorter_side", 600, 16, 4096);
   d.preprocess.max_side = c.get<int>("data.max_side", 1000, 16, 8192);
   d.flip = c.get<bool>("data.flip", true);
@@ -108,6 +122,8 @@ Experiment read_experiment(Config& c, const std::filesystem::path& config_path) 
 
   SolverSpec& s = e.solver;
   s.lr = c.get<double>("solver.lr", s.lr, 0.0, 10.0);
+  if (!(s.lr > 0.0))  // the range is inclusive; a zero base rate would only fail later, in the schedule
+    throw ConfigError(c.origin("solver.lr") + ": solver.lr: must be > 0, got 0");
   s.momentum = c.get<double>("solver.momentum", s.momentum, 0.0, 0.999);
   s.weight_decay = c.get<double>("solver.weight_decay", s.weight_decay, 0.0, 1.0);
   s.epochs = c.get<int>("solver.epochs", s.epochs, 1, 100000);

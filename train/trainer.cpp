@@ -162,6 +162,7 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
       progress.update(it, named, lr, seconds);
       const bool stop = stop_requested() || (options.stop_after > 0 && done_here >= options.stop_after);
       if (it % ex.checkpoint_interval == 0 || it == total || stop) save_checkpoint(it);
+      if (options.after_iteration) options.after_iteration(it);
       if (stop) break;
     }
     if (stop_requested() || (options.stop_after > 0 && done_here >= options.stop_after)) break;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -18,6 +19,9 @@ struct TrainOptions {
   bool resume = false;
   int64_t stop_after = 0;    // > 0: stop (with a checkpoint) after this many iterations of this invocation
   std::ostream* log = nullptr;  // progress and messages; nullptr = std::cout
+  // Called with the iteration number (1-based, counting those before a resume) after each iteration's update,
+  // log row and checkpoint, on the training thread: lets tools and tests watch a run (memory, losses) in flight.
+  std::function<void(int64_t iteration)> after_iteration;
 };
 
 struct TrainResult {

@@ -1,0 +1,95 @@
+// `affctx train` as users run it: --config with --out and --set overrides resolve into the run folder's
+// config.yaml, --resume continues, and a bad override fails with the key named and a non-zero exit.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+#include <yaml-cpp/yaml.h>
+
+#include "temp_dir.h"
+#include "tiny_run.h"
+#include "train/checkpoint.h"
+
+namespace affctx::train {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;
+};
+
+// Runs the built binary with `arguments` (serial OpenMP: see test_trainer.cpp) and captures stdout and stderr.
+Outcome run_affctx(const std::string& arguments) {
+  const std::string command =
+      "OMP_NUM_THREADS=1 " + quoted(AFFCTX_BINARY_DIR "/affctx") + " " + arguments + " 2>&1";
+  Outcome outcome;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return outcome;
+  char buffer[4096];
+  while (size_t n = fread(buffer, 1, sizeof(buffer), pipe)) outcome.output.append(buffer, n);
+  const int status = pclose(pipe);
+  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return outcome;
+}
+
+// The tiny overrides minus the keys a test passes on the command line itself.
+std::string set_arguments(const std::vector<std::string>& overrides, const std::vector<std::string>& except) {
+  std::string out;
+  for (const std::string& o : overrides) {
+    const std::string key = o.substr(0, o.find('='));
+    if (std::find(except.begin(), except.end(), key) == except.end()) out += " --set " + quoted(o);
+  }
+  return out;
+}
+
+TEST(TrainCommand, OutAndSetOverridesReachTheRunFolderAndResumeContinues) {
+  TempDir dir;
+  const fs::path run = dir / "run";
+  const std::string sets = set_arguments(tiny_overrides(dir / "ignored", 3), {"output_dir", "solver.iterations"});
+  const std::string base = "train --config " + quoted(tiny_config_path()) + " --out " + quoted(run.string()) + sets;
+
+  const Outcome first = run_affctx(base + " --set solver.iterations=5 --set solver.lr=0.0005 --stop-after 3");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_TRUE(contains(first.output, "affcontext_cpu -> " + run.string())) << first.output;
+  const YAML::Node resolved = YAML::LoadFile((run / "config.yaml").string());
+  EXPECT_DOUBLE_EQ(resolved["solver"]["lr"].as<double>(), 0.0005);  // --set
+  EXPECT_EQ(resolved["solver"]["iterations"].as<int>(), 5);
+  EXPECT_EQ(resolved["output_dir"].as<std::string>(), run.string());  // --out
+  EXPECT_DOUBLE_EQ(resolved["solver"]["momentum"].as<double>(), 0.9);  // base_paper.yaml through base_cpu.yaml
+  EXPECT_EQ(resolved["model"]["fc_dim"].as<int>(), 32);
+  EXPECT_EQ(CheckpointDir(run).list().size(), 1u);
+  EXPECT_EQ(loss_rows(run / "loss.csv").size(), 3u);
+  EXPECT_FALSE(fs::exists(run / "weights.h5"));
+
+  const Outcome second = run_affctx(base + " --set solver.iterations=5 --set solver.lr=0.0005 --resume");
+  ASSERT_EQ(second.exit_code, 0) << second.output;
+  EXPECT_TRUE(contains(second.output, "resuming from")) << second.output;
+  EXPECT_TRUE(contains(second.output, "iterations 5/5")) << second.output;
+  const auto rows = loss_rows(run / "loss.csv");
+  ASSERT_EQ(rows.size(), 5u);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].front(), static_cast<double>(i + 1));
+    EXPECT_LE(rows[i].back(), 0.0005);  // the lr column: warm-up towards 0.0005
+  }
+  EXPECT_TRUE(fs::exists(run / "weights.h5"));
+  EXPECT_TRUE(fs::exists(run / "loss.png"));
+}
+
+TEST(TrainCommand, BadOverrideFailsNamingTheKey) {
+  TempDir dir;
+  const Outcome typo = run_affctx("train --config " + quoted(tiny_config_path()) + " --out " +
+                                  quoted((dir / "run").string()) + " --set solver.lr=fast");
+  EXPECT_NE(typo.exit_code, 0) << typo.output;
+  EXPECT_TRUE(contains(typo.output, "--set solver.lr=fast: solver.lr: expected a number")) << typo.output;
+  EXPECT_FALSE(fs::exists(dir / "run" / "loss.csv"));
+}
+
+}  // namespace
+}  // namespace affctx::train

@@ -1,0 +1,104 @@
+// What the trainer tests train on: a tiny synthetic UMD dataset (17 categories x 1 tool x a few frames at
+// 160x120, written once per test program and removed at exit) and overrides that shrink configs/affcontext_cpu.yaml
+// to a network that trains in tens of milliseconds per iteration.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "datasets/synth.h"
+#include "train/experiment.h"
+#include "train/loss_log.h"
+
+namespace affctx::train {
+
+inline constexpr int kTinyWidth = 160, kTinyHeight = 120;
+
+// Root of a synthetic dataset with `frames_per_tool` frames of one tool per category, generated on first use
+// (one per frame count) into the system temp folder; it lives until the test program exits.
+inline const std::filesystem::path& tiny_dataset(int frames_per_tool = 2) {
+  struct Dataset {
+    std::filesystem::path root;
+    explicit Dataset(int frames) {
+      root = std::filesystem::temp_directory_path() /
+             ("affctx_tiny_umd_" + std::to_string(::getpid()) + "_" + std::to_string(frames));
+      std::filesystem::remove_all(root);
+      datasets::SynthOptions options;
+      options.out = root.string();
+      options.tools_per_category = 1;
+      options.frames_per_tool = frames;
+      options.seed = 3;
+      options.width = kTinyWidth;
+      options.height = kTinyHeight;
+      options.contact_sheet = false;
+      datasets::synthesize_dataset(options);
+    }
+    ~Dataset() {
+      std::error_code ignored;
+      std::filesystem::remove_all(root, ignored);
+    }
+  };
+  // One static per frame count used by the tests (2 for the loop tests, more for the end-to-end run).
+  if (frames_per_tool == 2) {
+    static const Dataset two(2);
+    return two.root;
+  }
+  static const Dataset more(frames_per_tool);
+  return more.root;
+}
+
+inline std::string tiny_config_path() { return AFFCTX_SOURCE_DIR "/configs/affcontext_cpu.yaml"; }
+
+// The network and schedule of the loop tests: width 1/8 VGG (8..64 channels), 32-wide heads, 16/8 mask channels,
+// 64-pixel shorter side; a constant learning rate after a short warm-up, clipping on, no flips.
+inline std::vector<std::string> tiny_overrides(const std::filesystem::path& out, int64_t iterations,
+                                               const std::filesystem::path& data = tiny_dataset()) {
+  return {"data.root=" + data.string(),
+          "data.frame_size=[" + std::to_string(kTinyWidth) + ", " + std::to_string(kTinyHeight) + "]",
+          "data.shorter_side=64",
+          "data.max_side=96",
+          "data.flip=false",
+          "data.prefetch=2",
+          "model.backbone_width=0.125",
+          "model.rpn_channels=32",
+          "model.anchor_scales=[2, 4]",
+          "model.rpn_batch=64",
+          "model.rpn_pre_nms_train=300",
+          "model.rpn_post_nms_train=50",
+          "model.rpn_pre_nms_test=200",
+          "model.rpn_post_nms_test=20",
+          "model.rois_per_image=16",
+          "model.fc_dim=32",
+          "model.mask_channels=16",
+          "model.mask_fine_channels=8",
+          "model.deconv3=[2, 2, 0]",
+          "solver.iterations=" + std::to_string(iterations),
+          "solver.warmup_iterations=5",
+          "checkpoint.interval=1000000",
+          "log.interval=1000000",
+          "output_dir=" + out.string()};
+}
+
+inline Experiment tiny_experiment(const std::filesystem::path& out, int64_t iterations,
+                                  const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> overrides = tiny_overrides(out, iterations);
+  overrides.insert(overrides.end(), extra.begin(), extra.end());
+  return load_experiment(tiny_config_path(), overrides);
+}
+
+// Loss-log rows without the time column (which differs between runs by nature): iteration, terms, lr.
+inline std::vector<std::vector<double>> loss_rows(const std::filesystem::path& csv) {
+  const LossTable table = read_loss_log(csv);
+  std::vector<std::vector<double>> rows;
+  for (size_t i = 0; i < table.iterations.size(); ++i) {
+    std::vector<double> row{static_cast<double>(table.iterations[i])};
+    for (const auto& column : table.values) row.push_back(column[i]);
+    row.push_back(table.lr[i]);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace affctx::train
