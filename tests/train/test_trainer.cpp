@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <limits>
 #include <sstream>
 #include <thread>
 
@@ -181,6 +182,37 @@ TEST(Trainer, NanOrInfStopsTheRunNamingTheTermAndIterationAndKeepsTheLastGoodChe
     EXPECT_TRUE(all_finite(last->optimizer));
   }
   EXPECT_FALSE(fs::exists(ex.output_dir / "weights.h5"));
+}
+
+// A NaN in the forward pass (injected into one weight of the mask branch of a checkpoint, as a corrupted file or a
+// bad hand edit would) is caught at the loss: the error names the mask term, not the total, and the iteration.
+TEST(Trainer, NanLossNamesTheFirstNonFiniteTermAndTheIteration) {
+  SerialOpenMp serial;
+  TempDir dir;
+  const Experiment ex = tiny_experiment(dir / "run", 6);
+  TrainOptions first;
+  first.stop_after = 2;
+  train_quietly(ex, first);
+  CheckpointDir checkpoints(ex.output_dir);
+  Checkpoint poisoned = CheckpointDir::load(checkpoints.path_for(2));
+  // The mask branch's prediction layer: no ReLU after it can swallow the NaN.
+  Tensor* classifier = nullptr;
+  for (auto& [name, tensor] : poisoned.tensors)
+    if (name == "mask.classifier.weight") classifier = &tensor;
+  ASSERT_NE(classifier, nullptr);
+  Tensor copy = classifier->clone();
+  copy[0] = std::numeric_limits<float>::quiet_NaN();
+  *classifier = copy;
+  checkpoints.save(2, poisoned.tensors, poisoned.optimizer, poisoned.metadata);
+
+  TrainOptions resume;
+  resume.resume = true;
+  const std::string error = error_of<std::runtime_error>([&] { train_quietly(ex, resume); });
+  EXPECT_TRUE(contains(error, "loss term 'mask' is NaN at iteration 3")) << error;
+  EXPECT_TRUE(contains(error, "(image ")) << error;
+  // Nothing was written over the checkpoint the run started from.
+  EXPECT_EQ(CheckpointDir(ex.output_dir).list().back(), checkpoints.path_for(2));
+  EXPECT_EQ(loss_rows(ex.output_dir / "loss.csv").size(), 2u);
 }
 
 // A checkpoint write cut short leaves either a stray temporary file (the process died before the rename) or, on

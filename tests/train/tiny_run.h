@@ -88,6 +88,22 @@ inline Experiment tiny_experiment(const std::filesystem::path& out, int64_t iter
   return load_experiment(tiny_config_path(), overrides);
 }
 
+// The end-to-end run (test_end_to_end.cpp): a wider network than the loop tests' on the 4-frame set, sized to
+// train in about two minutes here, and the test-side score it must beat.
+inline constexpr int64_t kEndToEndIterations = 1200;
+inline constexpr double kEndToEndMinimumTestScore = 0.15;
+inline std::vector<std::string> end_to_end_overrides() {
+  return {"data.flip=true",
+          "data.shorter_side=96",
+          "data.max_side=128",
+          "model.backbone_width=0.25",
+          "model.fc_dim=64",
+          "model.mask_channels=32",
+          "model.mask_fine_channels=16",
+          "solver.warmup_iterations=50",
+          "solver.lr_step_epochs=1000"};
+}
+
 // Loss-log rows without the time column (which differs between runs by nature): iteration, terms, lr.
 inline std::vector<std::vector<double>> loss_rows(const std::filesystem::path& csv) {
   const LossTable table = read_loss_log(csv);
