@@ -88,18 +88,23 @@ inline Experiment tiny_experiment(const std::filesystem::path& out, int64_t iter
   return load_experiment(tiny_config_path(), overrides);
 }
 
-// The end-to-end run (test_end_to_end.cpp): a wider network than the loop tests' on the 4-frame set, sized to
-// train in about two minutes here, and the test-side score it must beat.
-inline constexpr int64_t kEndToEndIterations = 1200;
+// The end-to-end run (test_end_to_end.cpp): the Obj-wise switches (the quickest variant to learn masks here), a
+// wider network than the loop tests' on the 4-frame set with flips, half the sampled RoIs foreground (more mask
+// targets per image), no dropout; sized to train in about two minutes here, and the test-side score it must beat.
+inline constexpr int64_t kEndToEndIterations = 1000;
 inline constexpr double kEndToEndMinimumTestScore = 0.15;
 inline std::vector<std::string> end_to_end_overrides() {
   return {"data.flip=true",
           "data.shorter_side=96",
           "data.max_side=128",
+          "model.attention=false",
+          "model.attribute=false",
           "model.backbone_width=0.25",
           "model.fc_dim=64",
           "model.mask_channels=32",
           "model.mask_fine_channels=16",
+          "model.roi_fg_fraction=0.5",
+          "model.dropout=0",
           "solver.warmup_iterations=50",
           "solver.lr_step_epochs=1000"};
 }
