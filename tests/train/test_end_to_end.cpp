@@ -3,6 +3,8 @@
 // side with the evaluator's protocol. The loss must fall and the mean weighted F-measure must be well above that
 // of an all-background prediction (which is exactly 0: no affordance pixel is ever predicted).
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <omp.h>
 
 #include <chrono>
@@ -70,8 +72,9 @@ TEST(EndToEnd, TinySyntheticCategorySplitTrainsWellAboveAllBackground) {
   ASSERT_TRUE(result.finished) << log.str();
 
   const LossTable table = read_loss_log(ex.output_dir / "loss.csv");
-  const std::vector<double>& total = table.values.back();
-  ASSERT_EQ(table.terms.back(), "total");
+  const auto total_column = std::find(table.terms.begin(), table.terms.end(), "total");
+  ASSERT_NE(total_column, table.terms.end());
+  const std::vector<double>& total = table.values[total_column - table.terms.begin()];
   const size_t n = total.size();
   const double first = mean_of(total, 0, 20), last = mean_of(total, n - 100, n);
 
