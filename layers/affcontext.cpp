@@ -1,10 +1,13 @@
 #include "layers/affcontext.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <optional>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "autograd/flops.h"
 #include "layers/anchor_targets.h"
 #include "layers/anchors.h"
 #include "layers/mask_targets.h"
@@ -63,6 +66,41 @@ std::vector<float> object_probabilities(const Tensor& logits) {
   return p;
 }
 
+// Charges the wall time and FLOPs between two restarts to one part of a ForwardProfile; a null part charges
+// nothing, so an unprofiled forward pays only the clock reads.
+class PartTimer {
+ public:
+  explicit PartTimer(PartCost* part) { start(part); }
+  ~PartTimer() { stop(); }
+  PartTimer(const PartTimer&) = delete;
+  PartTimer& operator=(const PartTimer&) = delete;
+
+  void restart(PartCost* part) {
+    stop();
+    start(part);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  void start(PartCost* part) {
+    part_ = part;
+    if (!part_) return;
+    flops_.emplace();
+    start_ = Clock::now();
+  }
+  void stop() {
+    if (!part_) return;
+    part_->seconds += std::chrono::duration<double>(Clock::now() - start_).count();
+    part_->flops += flops_->total();
+    flops_.reset();
+    part_ = nullptr;
+  }
+
+  PartCost* part_ = nullptr;
+  std::optional<FlopScope> flops_;
+  Clock::time_point start_;
+};
+
 }  // namespace
 
 std::string AffContextConfig::variant_name() const {
@@ -113,11 +151,14 @@ AffContext::AffContext(const AffContextConfig& config, Rng& rng) : config_(confi
   }
 }
 
-LossTerms AffContext::forward_train(const Tensor& image, float image_scale, const GroundTruth& gt, Rng& rng) const {
+LossTerms AffContext::forward_train(const Tensor& image, float image_scale, const GroundTruth& gt, Rng& rng,
+                                     ForwardProfile* profile) const {
   check_shape(image.dim() == 4 && image.size(0) == 1 && image.size(1) == 3, "AffContext::forward_train",
               "image must be [1, 3, H, W], got " + shape_str(image.shape()));
   const int height = static_cast<int>(image.size(2)), width = static_cast<int>(image.size(3));
   const AffContextConfig& c = config_;
+  if (profile) *profile = ForwardProfile{};
+  auto part = [profile](PartCost ForwardProfile::*member) { return profile ? &(profile->*member) : nullptr; };
   LossTerms out;
   auto add_term = [&](const std::string& name, const Variable& v, double weight) {
     Variable w = mul_scalar(v, weight);
@@ -125,8 +166,11 @@ LossTerms AffContext::forward_train(const Tensor& image, float image_scale, cons
     out.total = out.total.defined() ? add(out.total, w) : w;
   };
 
+  PartTimer timer(part(&ForwardProfile::backbone));
   Variable features = backbone_->forward(Variable(image));
+  timer.restart(part(&ForwardProfile::rpn));
   const RpnOutput rpn = rpn_->forward(features);
+  timer.restart(part(&ForwardProfile::targets));
   const std::vector<Box> anchors = shift_anchors(base_anchors_, rpn.height, rpn.width, c.feat_stride);
   const std::vector<Box> gt_boxes{gt.box};
 
@@ -137,6 +181,7 @@ LossTerms AffContext::forward_train(const Tensor& image, float image_scale, cons
   at.batch_size = c.rpn_batch;
   at.fg_fraction = static_cast<float>(c.rpn_fg_fraction);
   const AnchorTargets anchor_targets = compute_anchor_targets(anchors, gt_boxes, height, width, at, rng);
+  timer.restart(part(&ForwardProfile::losses));
   add_term("rpn_cls", softmax_cross_entropy(rpn.logits, anchor_targets.labels, -1), c.w_rpn_cls);
   add_term("rpn_bbox",
            smooth_l1(rpn.deltas, anchor_targets.bbox_targets, c.rpn_sigma, anchor_targets.inside_weights,
@@ -144,6 +189,7 @@ LossTerms AffContext::forward_train(const Tensor& image, float image_scale, cons
            c.w_rpn_bbox);
 
   // ---- proposals and RoI sampling (constants for the second stage) ----
+  timer.restart(part(&ForwardProfile::targets));
   ProposalTargets rois;
   {
     NoGradGuard no_grad;
@@ -162,10 +208,16 @@ LossTerms AffContext::forward_train(const Tensor& image, float image_scale, cons
     rois = sample_rois(proposals.boxes, gt_boxes, pt, rng);
   }
   const int num_rois = static_cast<int>(rois.rois.size());
+  if (profile) {
+    profile->detection_rois = num_rois;
+    profile->mask_rois = rois.num_fg;
+  }
 
   // ---- L_det ----
   const RoIAlignOptions ro = roi_options(c);
+  timer.restart(part(&ForwardProfile::detection));
   const DetectionOutput det = detection_->forward(roi_align(features, rois.rois, ro), rng);
+  timer.restart(part(&ForwardProfile::losses));
   add_term("cls", softmax_cross_entropy(det.objectness, rois.labels, -1), c.w_cls);
   if (c.class_specific_bbox) {
     add_term("bbox", smooth_l1(det.deltas, rois.bbox_targets, 1.0, rois.bbox_inside_weights,
@@ -190,17 +242,24 @@ LossTerms AffContext::forward_train(const Tensor& image, float image_scale, cons
   }
 
   // ---- L_aff ----
+  timer.restart(part(&ForwardProfile::mask));
   const Variable mask_features = roi_align(features, fg_rois, ro);
   const int m = c.mask_size();
   Variable mask_loss;
   for (size_t r = 0; r < masks_.size(); ++r) {
+    timer.restart(part(&ForwardProfile::mask));
     const Variable logits = masks_[r]->forward(mask_features);  // [F, 8, M, M]
+    timer.restart(part(&ForwardProfile::targets));
     Variable loss;
     if (c.mask_loss == "kl") {
-      loss = kl_div(logits, compute_ranked_mask_targets(gt.ranks, fg_rois, fg_objects, m), 1);
+      const Tensor target = compute_ranked_mask_targets(gt.ranks, fg_rois, fg_objects, m);
+      timer.restart(part(&ForwardProfile::losses));
+      loss = kl_div(logits, target, 1);
     } else {
       const cv::Mat& target_map = c.multi ? rank_label_map(gt.ranks, static_cast<int>(r) + 1) : gt.label;
-      loss = softmax_cross_entropy(logits, compute_mask_labels(target_map, fg_rois, fg_objects, m), -1);
+      const std::vector<int> labels = compute_mask_labels(target_map, fg_rois, fg_objects, m);
+      timer.restart(part(&ForwardProfile::losses));
+      loss = softmax_cross_entropy(logits, labels, -1);
     }
     mask_loss = mask_loss.defined() ? add(mask_loss, loss) : loss;
   }
@@ -208,16 +267,22 @@ LossTerms AffContext::forward_train(const Tensor& image, float image_scale, cons
   return out;
 }
 
-AffordanceMaps AffContext::infer(const Tensor& image, float image_scale, int out_h, int out_w) const {
+AffordanceMaps AffContext::infer(const Tensor& image, float image_scale, int out_h, int out_w,
+                                 ForwardProfile* profile) const {
   check_shape(image.dim() == 4 && image.size(0) == 1 && image.size(1) == 3, "AffContext::infer",
               "image must be [1, 3, H, W], got " + shape_str(image.shape()));
   NoGradGuard no_grad;
   const AffContextConfig& c = config_;
   const int height = static_cast<int>(image.size(2)), width = static_cast<int>(image.size(3));
   Rng unused_rng(0);  // dropout is off at inference, so nothing is drawn
+  if (profile) *profile = ForwardProfile{};
+  auto part = [profile](PartCost ForwardProfile::*member) { return profile ? &(profile->*member) : nullptr; };
 
+  PartTimer timer(part(&ForwardProfile::backbone));
   Variable features = backbone_->forward(Variable(image));
+  timer.restart(part(&ForwardProfile::rpn));
   const RpnOutput rpn = rpn_->forward(features);
+  timer.restart(part(&ForwardProfile::targets));
   const std::vector<Box> anchors = shift_anchors(base_anchors_, rpn.height, rpn.width, c.feat_stride);
   ProposalOptions po{c.rpn_pre_nms_test, c.rpn_post_nms_test, static_cast<float>(c.rpn_nms),
                      static_cast<float>(c.rpn_min_size)};
@@ -234,7 +299,10 @@ AffordanceMaps AffContext::infer(const Tensor& image, float image_scale, int out
 
   // ---- detections: objectness, box decode, NMS, threshold ----
   const RoIAlignOptions ro = roi_options(c);
+  if (profile) profile->detection_rois = static_cast<int>(proposals.boxes.size());
+  timer.restart(part(&ForwardProfile::detection));
   const DetectionOutput det = detection_->forward(roi_align(features, proposals.boxes, ro), unused_rng);
+  timer.restart(part(&ForwardProfile::targets));
   const std::vector<float> scores = object_probabilities(det.objectness.value());
   const Tensor& deltas = det.deltas.value();
   const int64_t stride = deltas.size(1);
@@ -255,8 +323,11 @@ AffordanceMaps AffContext::infer(const Tensor& image, float image_scale, int out
   std::vector<Box> det_boxes;
   for (int i : chosen) det_boxes.push_back(boxes[i]);
   // ---- masks: [D, 8, M, M] probabilities from the (rank-1) mask branch ----
+  if (profile) profile->mask_rois = static_cast<int>(det_boxes.size());
+  timer.restart(part(&ForwardProfile::mask));
   const Variable logits = masks_.front()->forward(roi_align(features, det_boxes, ro));
   const Tensor probs = softmax(logits, 1).value();
+  timer.restart(part(&ForwardProfile::targets));
   const int m = static_cast<int>(probs.size(2));
 
   // Paste each detection's 8 probability maps into its box (bilinear), combining detections by max for the

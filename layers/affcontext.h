@@ -42,6 +42,19 @@ struct Detection {
   std::array<int, kNumAffordances> pixels{};  // label-map pixels of each affordance inside the box
 };
 
+// What one forward_train() or infer() call spent in each part, filled when the caller passes a profile: wall
+// seconds and the FLOPs of the heavy ops (autograd/flops.h). `targets` is the non-network code: anchor, proposal,
+// RoI and mask targets in training; proposals, box decoding, NMS and pasting the masks at inference (no FLOPs).
+struct PartCost {
+  double seconds = 0;
+  double flops = 0;
+};
+struct ForwardProfile {
+  PartCost backbone, rpn, detection, mask, targets, losses;  // detection and mask include their RoIAlign
+  int detection_rois = 0;  // RoIs through the detection head (training: sampled; inference: proposals)
+  int mask_rois = 0;       // RoIs through the mask branch (training: foreground; inference: detections)
+};
+
 struct AffordanceMaps {
   cv::Mat label;                          // CV_8UC1 [out_h, out_w]: argmax, background where no detection
   std::vector<cv::Mat> probability;       // 7 x CV_32FC1 [out_h, out_w]: max over overlapping detections
@@ -53,12 +66,14 @@ class AffContext : public Module {
   AffContext(const AffContextConfig& config, Rng& init_rng);
 
   // image: [1, 3, H, W] preprocessed; image_scale: the factor the original image was resized by. Samples anchors
-  // and RoIs from `rng`; runs dropout when training().
-  LossTerms forward_train(const Tensor& image, float image_scale, const GroundTruth& gt, Rng& rng) const;
+  // and RoIs from `rng`; runs dropout when training(). A non-null `profile` is reset and filled.
+  LossTerms forward_train(const Tensor& image, float image_scale, const GroundTruth& gt, Rng& rng,
+                          ForwardProfile* profile = nullptr) const;
 
   // Detections and affordance maps, pasted into an output of out_h x out_w (the original image: boxes are divided
-  // by image_scale). Runs without recording a graph.
-  AffordanceMaps infer(const Tensor& image, float image_scale, int out_h, int out_w) const;
+  // by image_scale). Runs without recording a graph. A non-null `profile` is reset and filled.
+  AffordanceMaps infer(const Tensor& image, float image_scale, int out_h, int out_w,
+                       ForwardProfile* profile = nullptr) const;
 
   const AffContextConfig& config() const { return config_; }
 
