@@ -169,6 +169,8 @@ void run(const Options& opt) {
   Rng init_rng(ex.seed);
   AffContext model(ex.model, init_rng);
   const std::vector<NamedParameter> params = model.named_parameters();
+  int64_t parameter_count = 0;
+  for (const auto& [name, p] : params) parameter_count += p.value().numel();
   train::SgdOptions sgd_options;
   sgd_options.momentum = static_cast<float>(ex.solver.momentum);
   sgd_options.weight_decay = static_cast<float>(ex.solver.weight_decay);
@@ -176,6 +178,8 @@ void run(const Options& opt) {
   train::Sgd sgd(params, sgd_options, train::parameter_rules(ex.solver, params));
   sgd.disable_frozen_gradients();
   Rng train_rng(ex.seed + 1);
+  // The memory before the first run: the executable, the weights and the optimizer (no momentum yet).
+  const int64_t setup_rss_bytes = train::memory_usage().rss_bytes;
 
   using Clock = std::chrono::steady_clock;
   auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
@@ -227,6 +231,8 @@ void run(const Options& opt) {
                                  {"threads", opt.threads},
                                  {"iterations", opt.iterations},
                                  {"warmup", opt.warmup},
+                                 {"setup_rss_bytes", setup_rss_bytes},
+                                 {"parameters", parameter_count},
                                  {"train", phase_json(training, true)},
                                  {"infer", phase_json(infer, false)}};
   if (opt.json) {
@@ -235,7 +241,8 @@ void run(const Options& opt) {
   }
   std::cout << ex.model.variant_name() << " (" << opt.config << "), input " << size.width << "x" << size.height
             << ", " << opt.threads << " threads, median of " << opt.iterations << " after " << opt.warmup
-            << " warm-up\n";
+            << " warm-up; " << parameter_count << " parameters, RSS before the first run " << std::fixed
+            << std::setprecision(1) << setup_rss_bytes / double(1 << 20) << " MiB\n";
   print_phase("train iteration", result["train"]);
   print_phase("inference", result["infer"]);
 }

@@ -61,6 +61,7 @@ ours = {}
 for phase in ("train", "infer"):  # the faster thread count per phase, as torch_affcontext.py keeps
     best = min(runs, key=lambda r: r[phase]["seconds"])
     ours[phase] = dict(best[phase], threads=best["threads"])
+ours_setup = runs[0]["setup_rss_bytes"]
 
 rows = []
 def row(label, a, b, fmt="{:.4f}", ratio=True):
@@ -68,6 +69,7 @@ def row(label, a, b, fmt="{:.4f}", ratio=True):
     rows.append((label, "-" if a is None else fmt.format(a), "-" if b is None else fmt.format(b), r))
 
 net_parts = ("backbone", "rpn", "detection", "mask", "losses")
+row("parameters", runs[0]["parameters"], torch["parameters"], "{:d}")
 for phase, title in (("train", "training iteration (forward + backward + SGD step)"), ("infer", "inference")):
     o, t = ours[phase], torch[phase]
     rows.append((f"**{title}**" if markdown else f"-- {title}", "", "", ""))
@@ -87,6 +89,7 @@ for phase, title in (("train", "training iteration (forward + backward + SGD ste
         row(f"  {p} forward GFLOP", o["parts"][p]["flops"] * 1e-9, t["parts"][p]["flops"] * 1e-9, "{:.3f}")
     row("forward GFLOP, total", o["forward_flops"] * 1e-9, t["forward_flops"] * 1e-9, "{:.3f}")
     row("peak RSS MiB", o["peak_rss_bytes"] / 2**20, t["peak_rss_bytes"] / 2**20, "{:.0f}")
+    row("  of which before the first run MiB", ours_setup / 2**20, torch["setup_rss_bytes"] / 2**20, "{:.0f}")
     row("RoIs: detection / mask", None, None, ratio=False)
     rows[-1] = (rows[-1][0], f"{o['detection_rois']} / {o['mask_rois']}", f"{t['detection_rois']} / {t['mask_rois']}", "")
     rows.append(("threads (faster of " + ",".join(str(r["threads"]) for r in runs) + ")", str(o["threads"]),

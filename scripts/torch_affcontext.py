@@ -506,6 +506,15 @@ def run_worker(args, cfg):
     def rss():
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
+    def current_rss():
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) * 1024
+        return 0
+
+    setup_rss = current_rss()  # the interpreter, torch, the weights and the targets, before the first run
+
     def phase(run, step):
         times, cpu, backward, steps, per_part = [], [], [], [], []
         for r in range(args.warmup + args.iterations):
@@ -558,6 +567,7 @@ def run_worker(args, cfg):
     train_stats = phase(forward_train, True)
     train_peak = rss()
     return {"threads": args.threads, "input": [width, height], "iterations": args.iterations, "warmup": args.warmup,
+            "setup_rss_bytes": setup_rss, "parameters": sum(p.numel() for p in model.parameters()),
             "train": summary(*train_stats, train_flops, train_peak, num_rois, num_fg, True),
             "infer": summary(*infer_stats, infer_flops, infer_peak, args.infer_proposals, args.infer_detections,
                              False),
@@ -620,7 +630,8 @@ def main():
         runs.append(json.loads(proc.stdout))
     best = {phase: min(runs, key=lambda r: r[phase]["seconds"]) for phase in ("train", "infer")}
     result = {"config": args.config, "input": runs[0]["input"], "iterations": args.iterations,
-              "warmup": args.warmup, "torch": runs[0]["torch"], "torchvision": runs[0]["torchvision"],
+              "warmup": args.warmup, "setup_rss_bytes": runs[0]["setup_rss_bytes"], "parameters": runs[0]["parameters"],
+              "torch": runs[0]["torch"], "torchvision": runs[0]["torchvision"],
               "omp_wait_policy": os.environ.get("OMP_WAIT_POLICY")}
     for phase in ("train", "infer"):
         result[phase] = dict(best[phase][phase], threads=best[phase]["threads"])
