@@ -1,5 +1,6 @@
 // conv2d and conv_transpose2d: forward and backward side by side. A transposed convolution is the adjoint of a
 // convolution, so both run on the same three kernels (kernels/conv2d.h) with input and output swapped.
+#include "autograd/flops.h"
 #include "autograd/kernels/conv2d.h"
 #include "autograd/ops.h"
 
@@ -56,6 +57,7 @@ Var<T> conv2d(const Var<T>& x, const Var<T>& weight, const Var<T>& bias, const C
   TensorT<T> out({g.batch, g.c_out, g.out_h, g.out_w});
   kernels::conv2d_forward<T>(g, x.value().data(), weight.value().data(),
                              bias.defined() ? bias.value().data() : nullptr, out.data());
+  count_flops(2.0 * g.batch * g.c_out * g.out_h * g.out_w * (g.c_in / g.groups) * g.kernel_h * g.kernel_w);
 
   // grad_x needs the weight, grad_weight needs the input: keep only what will be used.
   TensorT<T> saved_x = weight.requires_grad() ? x.value() : TensorT<T>();
@@ -113,6 +115,7 @@ Var<T> conv_transpose2d(const Var<T>& x, const Var<T>& weight, const Var<T>& bia
   TensorT<T> out({batch, c_out, out_h, out_w});
   kernels::conv2d_backward<T>(g, nullptr, weight.value().data(), x.value().data(), out.data(), nullptr);
   if (bias.defined()) add_channel_bias(bias.value().data(), batch, c_out, out_h * out_w, out.data());
+  count_flops(2.0 * batch * c_in * height * width * (c_out / opt.groups) * kernel_h * kernel_w);  // per input pixel
 
   TensorT<T> saved_x = weight.requires_grad() ? x.value() : TensorT<T>();
   TensorT<T> saved_w = x.requires_grad() ? weight.value() : TensorT<T>();

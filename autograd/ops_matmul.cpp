@@ -1,4 +1,5 @@
 // matmul, bmm, linear: forward and backward side by side, all products through kernels::gemm.
+#include "autograd/flops.h"
 #include "autograd/kernels/gemm.h"
 #include "autograd/ops.h"
 
@@ -13,6 +14,7 @@ Var<T> matmul(const Var<T>& a, const Var<T>& b) {
   const int64_t m = a.size(0), k = a.size(1), n = b.size(1);
   TensorT<T> out({m, n});  // a: [M, K], b: [K, N] -> out: [M, N]
   gemm<T>(false, false, m, n, k, T(1), a.value().data(), k, b.value().data(), n, T(0), out.data(), n);
+  count_flops(2.0 * m * n * k);
   // Save only the factor each gradient needs: grad_a needs b, grad_b needs a.
   TensorT<T> saved_a = b.requires_grad() ? a.value() : TensorT<T>();
   TensorT<T> saved_b = a.requires_grad() ? b.value() : TensorT<T>();
@@ -52,6 +54,7 @@ Var<T> bmm(const Var<T>& a, const Var<T>& b) {
   const int64_t batch = a.size(0), m = a.size(1), k = a.size(2), n = b.size(2);
   TensorT<T> out({batch, m, n});  // a: [B, M, K], b: [B, K, N] -> out: [B, M, N]
   batched_gemm<T>(batch, false, false, m, n, k, a.value().data(), k, b.value().data(), n, out.data());
+  count_flops(2.0 * batch * m * n * k);
   TensorT<T> saved_a = b.requires_grad() ? a.value() : TensorT<T>();
   TensorT<T> saved_b = a.requires_grad() ? b.value() : TensorT<T>();
   return make_result<T>(out, {a, b}, [saved_a, saved_b, batch, m, n, k](const TensorT<T>& g, GradSink<T>& sink) {
@@ -80,6 +83,7 @@ Var<T> linear(const Var<T>& x, const Var<T>& weight, const Var<T>& bias) {
   TensorT<T> out({rows, out_features});  // x: [N, in], weight: [out, in] -> out: [N, out] = x * weight^T + bias
   gemm<T>(false, true, rows, out_features, in, T(1), x.value().data(), in, weight.value().data(), in, T(0),
           out.data(), out_features);
+  count_flops(2.0 * rows * out_features * in);
   if (bias.defined()) {
     const T* b = bias.value().data();
     for (int64_t r = 0; r < rows; ++r) {
