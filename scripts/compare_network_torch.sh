@@ -4,7 +4,8 @@
 #
 # Usage: scripts/compare_network_torch.sh [config.yaml ...]     (default: configs/affcontext_cpu.yaml)
 # Environment: AFFCTX (default build/affctx), ITERATIONS (5), WARMUP (1), THREADS (1,2: both sides try each and
-#   keep the faster per phase), MARKDOWN=1 for Markdown tables, KEEP=dir to keep the JSON files.
+#   keep the faster per phase), MARKDOWN=1 for Markdown tables, KEEP=dir to keep the JSON files, REUSE=1 (with
+#   KEEP) to print the tables from the JSON files already there instead of running again.
 # The paper config takes minutes per training iteration here: ITERATIONS=1 WARMUP=0 for it.
 #
 # Both sides see the same input size, layers, channels and RoI counts (torch is given the RoI counts affctx
@@ -37,9 +38,10 @@ for config in "$@"; do
   name=$(basename "$config" .yaml)
   ours_files=()
   for t in ${THREADS//,/ }; do
+    ours_files+=("$work/$name.ours.$t.json")
+    [[ ${REUSE:-} == 1 && -s $work/$name.ours.$t.json ]] && continue
     "$AFFCTX" bench network --config "$config" --iterations "$ITERATIONS" --warmup "$WARMUP" --threads "$t" --json \
       > "$work/$name.ours.$t.json"
-    ours_files+=("$work/$name.ours.$t.json")
   done
   # The RoI counts affctx pushed through each head (from its first run), for the torch twin.
   read -r det_rois mask_rois proposals detections < <("$PYTHON" -c '
@@ -47,6 +49,7 @@ import json, sys
 r = json.load(open(sys.argv[1]))
 print(r["train"]["detection_rois"], r["train"]["mask_rois"], r["infer"]["detection_rois"], r["infer"]["mask_rois"])
 ' "${ours_files[0]}")
+  [[ ${REUSE:-} == 1 && -s $work/$name.torch.json ]] ||
   "$PYTHON" scripts/torch_affcontext.py --config "$config" --iterations "$ITERATIONS" --warmup "$WARMUP" \
     --threads "$THREADS" --detection-rois "$det_rois" --mask-rois "$mask_rois" --infer-proposals "$proposals" \
     --infer-detections "$detections" > "$work/$name.torch.json"
@@ -94,6 +97,8 @@ for phase, title in (("train", "training iteration (forward + backward + SGD ste
     rows[-1] = (rows[-1][0], f"{o['detection_rois']} / {o['mask_rois']}", f"{t['detection_rois']} / {t['mask_rois']}", "")
     rows.append(("threads (faster of " + ",".join(str(r["threads"]) for r in runs) + ")", str(o["threads"]),
                  str(t["threads"]), ""))
+    rows.append(("  seconds at each thread count", " ".join(f"{r['threads']}:{r[phase]['seconds']:.4f}" for r in runs),
+                 " ".join(f"{k}:{v:.4f}" for k, v in t["seconds_by_threads"].items()), ""))
 
 w, h = torch["input"]
 print(f"\n{config}: input {w}x{h}, median of {torch['iterations']} after {torch['warmup']} warm-up; "
