@@ -92,7 +92,8 @@ Scene make_scene(int width, int height, float scale, Rng& rng) {
   return s;
 }
 
-// Per-part medians over the timed runs; FLOPs and RoI counts of the last run (they do not vary with the input).
+// The timed runs of one phase. Seconds are reported as medians; FLOPs and RoI counts are the last run's (the
+// foreground count, and with it the mask FLOPs, can change from run to run as the sampled RoIs change).
 struct PhaseStats {
   std::vector<double> seconds, cpu_seconds, backward, step;
   std::vector<ForwardProfile> profiles;
