@@ -1,11 +1,10 @@
 // affctx: one executable, git-style subcommands. See apps/command.h for how commands register.
-#include <malloc.h>
-
 #include <algorithm>
 #include <iostream>
 #include <map>
 
 #include "apps/command.h"
+#include "train/memory.h"
 
 namespace affctx::apps {
 
@@ -22,10 +21,7 @@ std::vector<std::pair<std::string, std::string>>& group_registry() {
 
 int main(int argc, char** argv) {
   using namespace affctx::apps;
-  // Training allocates and frees the same large activations every iteration. glibc's default hands blocks above
-  // 128 KiB back to the kernel with munmap, so each iteration faults them in again; keep them in the heap.
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  affctx::train::tune_allocator_for_training();
   CLI::App app{"affctx: train, evaluate and act on AffContext, the category-agnostic affordance detector"};
   app.set_version_flag("--version", std::string("affctx ") + AFFCTX_VERSION);
   app.require_subcommand(1);

@@ -1,5 +1,6 @@
 #include "train/memory.h"
 
+#include <malloc.h>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -42,6 +43,11 @@ MemoryUsage memory_usage() {
   std::stringstream text;
   text << in.rdbuf();
   return parse_proc_status(text.str(), path);
+}
+
+void tune_allocator_for_training() {
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
 }
 
 }  // namespace train

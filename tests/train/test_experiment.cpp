@@ -109,7 +109,7 @@ TEST(Experiment, SetOverridesAsAffctxTrainPassesThem) {
   EXPECT_EQ(ex.seed, 9u);
   EXPECT_EQ(ex.output_dir, fs::path("/tmp/run_x"));
   // base_cpu.yaml overrides base_paper.yaml; affcontext_cpu.yaml keeps both unless it says otherwise.
-  EXPECT_DOUBLE_EQ(ex.model.backbone_width, 0.25);      // base_cpu
+  EXPECT_DOUBLE_EQ(ex.model.backbone_width, 0.125);     // base_cpu
   EXPECT_DOUBLE_EQ(ex.solver.momentum, 0.9);            // base_paper
   EXPECT_DOUBLE_EQ(ex.solver.clip_grad_norm, 20);       // base_cpu
   const std::vector<std::pair<std::string, double>> unfrozen{{"backbone.conv1", 1.0}, {"backbone.conv2", 1.0}};

@@ -136,7 +136,7 @@ TEST(Trainer, WritesTheResolvedConfigTheCurveAndTheFinalWeights) {
   // Loss terms of the variant in the CSV, in order.
   const LossTable table = read_loss_log(ex.output_dir / "loss.csv");
   EXPECT_EQ(table.terms,
-            (std::vector<std::string>{"rpn_cls", "rpn_bbox", "cls", "bbox", "attribute", "mask", "total"}));
+            (std::vector<std::string>{"rpn_cls", "rpn_bbox", "cls", "bbox", "attribute", "mask", "total", "grad_norm"}));
   for (size_t t = 0; t < table.terms.size(); ++t)
     for (double v : table.values[t]) EXPECT_TRUE(std::isfinite(v)) << table.terms[t];
 }
@@ -336,11 +336,14 @@ TEST(Trainer, SigtermWritesACheckpointAndReturnsThenResumeContinues) {
 }
 
 // Resident memory after iteration 50 and after iteration 500 agree within 5%: no tensor, graph node or prefetched
-// sample outlives its iteration (the tiny set's 16-image epochs also restart the prefetcher 30 times).
+// sample outlives its iteration (the tiny set's 16-image epochs also restart the prefetcher 30 times). Both readings
+// follow a checkpoint (every 25 iterations), so the one-time allocations of HDF5 and of the loss plot are in both;
+// the allocator is tuned as affctx's main() tunes it.
 TEST(Trainer, ResidentMemoryStaysFlatFromIteration50To500) {
   SerialOpenMp serial;
   TempDir dir;
-  const Experiment ex = tiny_experiment(dir / "run", 500, {"checkpoint.interval=100"});
+  tune_allocator_for_training();
+  const Experiment ex = tiny_experiment(dir / "run", 500, {"checkpoint.interval=25"});
   int64_t rss_50 = 0, rss_500 = 0;
   TrainOptions options;
   options.after_iteration = [&](int64_t iteration) {
