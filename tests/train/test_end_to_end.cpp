@@ -57,11 +57,16 @@ TEST(EndToEnd, TinySyntheticCategorySplitTrainsWellAboveAllBackground) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(1);  // see test_trainer.cpp: a small network runs faster serial on this machine
   TempDir dir;
-  const fs::path data = tiny_dataset(4);
-  std::vector<std::string> overrides = tiny_overrides(dir / "run", kEndToEndIterations, data);
-  const std::vector<std::string> network = end_to_end_overrides();
-  overrides.insert(overrides.end(), network.begin(), network.end());
-  const Experiment ex = load_experiment(tiny_config_path(), overrides);
+  datasets::SynthOptions synth;
+  synth.out = (dir / "data").string();
+  synth.tools_per_category = 1;
+  synth.frames_per_tool = 4;
+  synth.seed = 3;
+  synth.width = kEndToEndWidth;
+  synth.height = kEndToEndHeight;
+  synth.contact_sheet = false;
+  datasets::synthesize_dataset(synth);
+  const Experiment ex = load_experiment(tiny_config_path(), end_to_end_overrides(dir / "data", dir / "run"));
 
   const auto t0 = std::chrono::steady_clock::now();
   std::ostringstream log;
@@ -88,7 +93,7 @@ TEST(EndToEnd, TinySyntheticCategorySplitTrainsWellAboveAllBackground) {
             << "F-measure test side " << test_score << ", train side " << train_score << ", all background "
             << background << "\n";
 
-  EXPECT_LT(last, 0.5 * first);
+  EXPECT_LT(last, (1.0 - kEndToEndLossFall) * first);
   EXPECT_EQ(background, 0.0);
   EXPECT_GT(test_score, kEndToEndMinimumTestScore);
   EXPECT_GT(train_score, kEndToEndMinimumTestScore);

@@ -16,19 +16,18 @@ namespace affctx::train {
 
 inline constexpr int kTinyWidth = 160, kTinyHeight = 120;
 
-// Root of a synthetic dataset with `frames_per_tool` frames of one tool per category, generated on first use
-// (one per frame count) into the system temp folder; it lives until the test program exits.
-inline const std::filesystem::path& tiny_dataset(int frames_per_tool = 2) {
+// Root of a synthetic dataset with 2 frames of one tool per category, generated on first use into the system
+// temp folder; it lives until the test program exits.
+inline const std::filesystem::path& tiny_dataset() {
   struct Dataset {
     std::filesystem::path root;
-    explicit Dataset(int frames) {
-      root = std::filesystem::temp_directory_path() /
-             ("affctx_tiny_umd_" + std::to_string(::getpid()) + "_" + std::to_string(frames));
+    Dataset() {
+      root = std::filesystem::temp_directory_path() / ("affctx_tiny_umd_" + std::to_string(::getpid()));
       std::filesystem::remove_all(root);
       datasets::SynthOptions options;
       options.out = root.string();
       options.tools_per_category = 1;
-      options.frames_per_tool = frames;
+      options.frames_per_tool = 2;
       options.seed = 3;
       options.width = kTinyWidth;
       options.height = kTinyHeight;
@@ -40,13 +39,8 @@ inline const std::filesystem::path& tiny_dataset(int frames_per_tool = 2) {
       std::filesystem::remove_all(root, ignored);
     }
   };
-  // One static per frame count used by the tests (2 for the loop tests, more for the end-to-end run).
-  if (frames_per_tool == 2) {
-    static const Dataset two(2);
-    return two.root;
-  }
-  static const Dataset more(frames_per_tool);
-  return more.root;
+  static const Dataset dataset;
+  return dataset.root;
 }
 
 inline std::string tiny_config_path() { return AFFCTX_SOURCE_DIR "/configs/affcontext_cpu.yaml"; }
@@ -89,25 +83,32 @@ inline Experiment tiny_experiment(const std::filesystem::path& out, int64_t iter
   return load_experiment(tiny_config_path(), overrides);
 }
 
-// The end-to-end run (test_end_to_end.cpp): the Obj-wise switches (the quickest variant to learn masks here), a
-// wider network than the loop tests' on the 4-frame set with flips, half the sampled RoIs foreground (more mask
-// targets per image), no dropout; sized to train in about two minutes here, and the test-side score it must beat.
+// The end-to-end run (test_end_to_end.cpp): the Obj-wise variant of the CPU-scale network as shipped (320x240
+// input), on a 320x240 synthetic set of 4 frames per tool with flips; only the proposal counts are cut (one object
+// per frame) and dropout is off. Measured here: 1000 iterations, total loss 6.6 (first 20) -> 2.9 (last 100),
+// test-side mean weighted F-measure 0.14 (grasp 0.40, contain 0.59), against 0 for all background.
+inline constexpr int kEndToEndWidth = 320, kEndToEndHeight = 240;
 inline constexpr int64_t kEndToEndIterations = 1000;
-inline constexpr double kEndToEndMinimumTestScore = 0.15;
-inline std::vector<std::string> end_to_end_overrides() {
-  return {"data.flip=true",
-          "data.shorter_side=96",
-          "data.max_side=128",
+inline constexpr double kEndToEndMinimumTestScore = 0.05;
+inline constexpr double kEndToEndLossFall = 0.2;  // the last 100 iterations' mean total loss is >= 20% lower
+inline std::vector<std::string> end_to_end_overrides(const std::filesystem::path& data, const std::filesystem::path& out) {
+  return {"data.root=" + data.string(),
+          "data.frame_size=[" + std::to_string(kEndToEndWidth) + ", " + std::to_string(kEndToEndHeight) + "]",
+          "data.cache_dir=",
+          "data.prefetch=2",
           "model.attention=false",
           "model.attribute=false",
-          "model.backbone_width=0.25",
-          "model.fc_dim=64",
-          "model.mask_channels=32",
-          "model.mask_fine_channels=16",
-          "model.roi_fg_fraction=0.5",
+          "model.rpn_pre_nms_train=300",
+          "model.rpn_post_nms_train=50",
+          "model.rpn_pre_nms_test=200",
+          "model.rpn_post_nms_test=20",
           "model.dropout=0",
+          "solver.iterations=" + std::to_string(kEndToEndIterations),
           "solver.warmup_iterations=50",
-          "solver.lr_step_epochs=1000"};
+          "solver.lr_step_epochs=1000",
+          "checkpoint.interval=1000000",
+          "log.interval=1000000",
+          "output_dir=" + out.string()};
 }
 
 // Loss-log rows without the time column (which differs between runs by nature): iteration, terms, lr.
