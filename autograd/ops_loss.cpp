@@ -15,24 +15,12 @@
 namespace affctx {
 namespace {
 
-// logits [N, C, ...] seen as [outer = N, classes = C, inner = prod(...)] around the class axis.
-struct ClassLanes {
-  int64_t outer = 1, classes = 1, inner = 1;
-  int64_t lanes() const { return outer * inner; }
-};
-
-ClassLanes class_lanes(const Shape& shape, int axis) {
-  ClassLanes l;
-  for (int d = 0; d < axis; ++d) l.outer *= shape[d];
-  l.classes = shape[axis];
-  for (size_t d = axis + 1; d < shape.size(); ++d) l.inner *= shape[d];
-  return l;
-}
+// logits [N, C, ...] are walked as axis_view(shape, 1): [outer = N, size = C classes, inner = prod(...)].
 
 template <typename T>
-TensorT<T> log_softmax_of(const TensorT<T>& logits, const ClassLanes& l) {
+TensorT<T> log_softmax_of(const TensorT<T>& logits, const AxisView& l) {
   TensorT<T> logp(logits.shape());
-  kernels::log_softmax_lanes(logits.data(), logp.data(), l.outer, l.classes, l.inner);
+  kernels::log_softmax_lanes(logits.data(), logp.data(), l.outer, l.size, l.inner);
   return logp;
 }
 
@@ -55,7 +43,7 @@ Var<T> soft_target_loss(const Var<T>& logits, const TensorT<T>& target, int axis
                         const char* op) {
   check_defined(logits, op);
   check_same_shape(logits.shape(), target.shape(), op, "target");
-  const ClassLanes l = class_lanes(logits.shape(), normalize_axis(axis, logits.dim(), op));
+  const AxisView l = axis_view(logits.shape(), normalize_axis(axis, logits.dim(), op));
   check_non_negative(target, op, "target");
   const TensorT<T> logp = log_softmax_of(logits.value(), l);
   const T* pt = target.data();
@@ -67,8 +55,8 @@ Var<T> soft_target_loss(const Var<T>& logits, const TensorT<T>& target, int axis
   for (int64_t o = 0; o < l.outer; ++o)
     for (int64_t i = 0; i < l.inner; ++i) {
       double tsum = 0, lane = 0;
-      for (int64_t c = 0; c < l.classes; ++c) {
-        const int64_t k = (o * l.classes + c) * l.inner + i;
+      for (int64_t c = 0; c < l.size; ++c) {
+        const int64_t k = (o * l.size + c) * l.inner + i;
         tsum += pt[k];
         if (pt[k] > T(0)) lane += pt[k] * ((subtract_entropy ? std::log(double(pt[k])) : 0.0) - pl[k]);
       }
@@ -88,9 +76,9 @@ Var<T> soft_target_loss(const Var<T>& logits, const TensorT<T>& target, int axis
       const T* pt = target.data();
       T* px = gx.data();
       for (int64_t o = 0; o < l.outer; ++o)
-        for (int64_t c = 0; c < l.classes; ++c)
+        for (int64_t c = 0; c < l.size; ++c)
           for (int64_t i = 0; i < l.inner; ++i) {
-            const int64_t k = (o * l.classes + c) * l.inner + i;
+            const int64_t k = (o * l.size + c) * l.inner + i;
             px[k] = scale * (std::exp(pl[k]) * target_sum[o * l.inner + i] - pt[k]);
           }
     }
@@ -105,14 +93,14 @@ Var<T> softmax_cross_entropy(const Var<T>& logits, const std::vector<int>& label
   const char* op = "softmax_cross_entropy";
   check_defined(logits, op);
   check_shape(logits.dim() >= 2, op, "logits " + shape_str(logits.shape()) + " need a class axis: [N, C, ...]");
-  const ClassLanes l = class_lanes(logits.shape(), 1);
+  const AxisView l = axis_view(logits.shape(), 1);
   check_shape(static_cast<int64_t>(labels.size()) == l.lanes(), op,
               std::to_string(labels.size()) + " labels for logits " + shape_str(logits.shape()) + " (expected " +
                   std::to_string(l.lanes()) + ")");
   for (size_t k = 0; k < labels.size(); ++k)
-    if (labels[k] != ignore_label && (labels[k] < 0 || labels[k] >= l.classes))
+    if (labels[k] != ignore_label && (labels[k] < 0 || labels[k] >= l.size))
       throw std::invalid_argument(std::string(op) + ": label " + std::to_string(labels[k]) + " at position " +
-                                  std::to_string(k) + " is not in [0, " + std::to_string(l.classes) +
+                                  std::to_string(k) + " is not in [0, " + std::to_string(l.size) +
                                   ") nor the ignore label " + std::to_string(ignore_label));
   const TensorT<T> logp = log_softmax_of(logits.value(), l);
   double total = 0;
@@ -121,7 +109,7 @@ Var<T> softmax_cross_entropy(const Var<T>& logits, const std::vector<int>& label
     for (int64_t i = 0; i < l.inner; ++i) {
       const int label = labels[o * l.inner + i];
       if (label == ignore_label) continue;
-      total -= logp[(o * l.classes + label) * l.inner + i];
+      total -= logp[(o * l.size + label) * l.inner + i];
       ++count;
     }
   TensorT<T> out = TensorT<T>::scalar(count ? static_cast<T>(total / count) : T(0));
@@ -136,8 +124,8 @@ Var<T> softmax_cross_entropy(const Var<T>& logits, const std::vector<int>& label
         for (int64_t i = 0; i < l.inner; ++i) {
           const int label = labels[o * l.inner + i];
           if (label == ignore_label) continue;
-          for (int64_t c = 0; c < l.classes; ++c) {
-            const int64_t k = (o * l.classes + c) * l.inner + i;
+          for (int64_t c = 0; c < l.size; ++c) {
+            const int64_t k = (o * l.size + c) * l.inner + i;
             px[k] = scale * (std::exp(pl[k]) - (c == label ? T(1) : T(0)));
           }
         }

@@ -11,19 +11,6 @@
 namespace affctx {
 namespace {
 
-// A tensor of `shape` viewed around `axis` as [outer, size, inner].
-struct AxisView {
-  int64_t outer = 1, size = 1, inner = 1;
-};
-
-AxisView axis_view(const Shape& shape, int axis) {
-  AxisView v;
-  for (int d = 0; d < axis; ++d) v.outer *= shape[d];
-  v.size = shape[axis];
-  for (size_t d = axis + 1; d < shape.size(); ++d) v.inner *= shape[d];
-  return v;
-}
-
 // x: [s_0, ..., s_{r-1}] -> out: [s_dims[0], ..., s_dims[r-1]]; dims is a permutation of 0..r-1.
 template <typename T>
 TensorT<T> permute_tensor(const TensorT<T>& x, const std::vector<int>& dims) {

@@ -6,40 +6,25 @@
 #include "autograd/softmax_kernel.h"
 
 namespace affctx {
-namespace {
-
-struct Lanes {
-  int64_t outer = 1, classes = 1, inner = 1;
-};
-
-Lanes lanes_of(const Shape& shape, int axis) {
-  Lanes l;
-  for (int d = 0; d < axis; ++d) l.outer *= shape[d];
-  l.classes = shape[axis];
-  for (size_t d = axis + 1; d < shape.size(); ++d) l.inner *= shape[d];
-  return l;
-}
-
-}  // namespace
 
 template <typename T>
 Var<T> softmax(const Var<T>& a, int axis) {
   check_defined(a, "softmax");
-  const Lanes l = lanes_of(a.shape(), normalize_axis(axis, a.dim(), "softmax"));
+  const AxisView l = axis_view(a.shape(), normalize_axis(axis, a.dim(), "softmax"));
   TensorT<T> out(a.shape());
-  kernels::softmax_lanes(a.value().data(), out.data(), l.outer, l.classes, l.inner);
+  kernels::softmax_lanes(a.value().data(), out.data(), l.outer, l.size, l.inner);
   const TensorT<T> y = out;
   return make_result<T>(out, {a}, [y, l](const TensorT<T>& g, GradSink<T>& sink) {
     TensorT<T> gx(y.shape());
     const T* py = y.data();
     const T* pg = g.data();
     T* px = gx.data();
-    kernels::for_each_lane_block(l.outer, l.classes, l.inner, [&](int64_t o, int64_t i0, int64_t i1) {
-      const int64_t base = o * l.classes * l.inner;
+    kernels::for_each_lane_block(l.outer, l.size, l.inner, [&](int64_t o, int64_t i0, int64_t i1) {
+      const int64_t base = o * l.size * l.inner;
       std::vector<T> dot(i1 - i0, T(0));
-      for (int64_t c = 0; c < l.classes; ++c)
+      for (int64_t c = 0; c < l.size; ++c)
         for (int64_t i = i0; i < i1; ++i) dot[i - i0] += pg[base + c * l.inner + i] * py[base + c * l.inner + i];
-      for (int64_t c = 0; c < l.classes; ++c)
+      for (int64_t c = 0; c < l.size; ++c)
         for (int64_t i = i0; i < i1; ++i) {
           const int64_t k = base + c * l.inner + i;
           px[k] = py[k] * (pg[k] - dot[i - i0]);
@@ -52,21 +37,21 @@ Var<T> softmax(const Var<T>& a, int axis) {
 template <typename T>
 Var<T> log_softmax(const Var<T>& a, int axis) {
   check_defined(a, "log_softmax");
-  const Lanes l = lanes_of(a.shape(), normalize_axis(axis, a.dim(), "log_softmax"));
+  const AxisView l = axis_view(a.shape(), normalize_axis(axis, a.dim(), "log_softmax"));
   TensorT<T> out(a.shape());
-  kernels::log_softmax_lanes(a.value().data(), out.data(), l.outer, l.classes, l.inner);
+  kernels::log_softmax_lanes(a.value().data(), out.data(), l.outer, l.size, l.inner);
   const TensorT<T> y = out;
   return make_result<T>(out, {a}, [y, l](const TensorT<T>& g, GradSink<T>& sink) {
     TensorT<T> gx(y.shape());
     const T* py = y.data();
     const T* pg = g.data();
     T* px = gx.data();
-    kernels::for_each_lane_block(l.outer, l.classes, l.inner, [&](int64_t o, int64_t i0, int64_t i1) {
-      const int64_t base = o * l.classes * l.inner;
+    kernels::for_each_lane_block(l.outer, l.size, l.inner, [&](int64_t o, int64_t i0, int64_t i1) {
+      const int64_t base = o * l.size * l.inner;
       std::vector<T> gsum(i1 - i0, T(0));
-      for (int64_t c = 0; c < l.classes; ++c)
+      for (int64_t c = 0; c < l.size; ++c)
         for (int64_t i = i0; i < i1; ++i) gsum[i - i0] += pg[base + c * l.inner + i];
-      for (int64_t c = 0; c < l.classes; ++c)
+      for (int64_t c = 0; c < l.size; ++c)
         for (int64_t i = i0; i < i1; ++i) {
           const int64_t k = base + c * l.inner + i;
           px[k] = pg[k] - std::exp(py[k]) * gsum[i - i0];

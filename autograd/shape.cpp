@@ -20,6 +20,14 @@ int64_t shape_numel(const Shape& shape) {
   return n;
 }
 
+AxisView axis_view(const Shape& shape, int axis) {
+  AxisView v;
+  for (int d = 0; d < axis; ++d) v.outer *= shape[d];
+  v.size = shape[axis];
+  for (size_t d = axis + 1; d < shape.size(); ++d) v.inner *= shape[d];
+  return v;
+}
+
 int normalize_axis(int axis, int rank, const char* op) {
   const int a = axis < 0 ? axis + rank : axis;
   check_shape(a >= 0 && a < rank, op,

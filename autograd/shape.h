@@ -23,6 +23,14 @@ int64_t shape_numel(const Shape& shape);
 // Normalises a possibly negative axis against `rank`; throws ShapeError naming `op` when out of range.
 int normalize_axis(int axis, int rank, const char* op);
 
+// A tensor of `shape` viewed around `axis` as [outer, size, inner] (row-major): element (o, k, i) sits at
+// (o * size + k) * inner + i. Softmax, the losses and the shape ops all walk tensors this way.
+struct AxisView {
+  int64_t outer = 1, size = 1, inner = 1;
+  int64_t lanes() const { return outer * inner; }
+};
+AxisView axis_view(const Shape& shape, int axis);
+
 class ShapeError : public std::invalid_argument {
  public:
   explicit ShapeError(const std::string& what) : std::invalid_argument(what) {}
