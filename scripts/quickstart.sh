@@ -15,6 +15,9 @@ name="$(basename "$config" .yaml)"
 run="runs/$name"
 
 step() { printf '\n== %s\n' "$*"; }
+# Training and evaluation run one OpenMP thread unless told otherwise: on a 2-core machine that anything else uses
+# too, a 2-thread team waits on its descheduled half (measured here: 7 images/s on one thread, 2.7 on two).
+threads="${OMP_NUM_THREADS:-1}"
 
 step "installing missing Debian packages"
 scripts/install_deps.sh
@@ -41,10 +44,10 @@ else
   step "training $config into $run (resumes if interrupted)"
   resume=()
   [ -d "$run/checkpoints" ] && resume=(--resume)
-  "$bin" train --config "$config" --out "$run" --set "data.root=$data" "${resume[@]}"
+  OMP_NUM_THREADS="$threads" "$bin" train --config "$config" --out "$run" --set "data.root=$data" "${resume[@]}"
 fi
 step "evaluating $run on the novel categories (test side)"
-"$bin" eval --run "$run"
+OMP_NUM_THREADS="$threads" "$bin" eval --run "$run"
 step "tables"
 "$bin" tables --runs "$run"
 printf '\nloss curve: %s\noutput directory: %s\n' "$run/loss.png" "$run"
