@@ -1,5 +1,7 @@
 #include "eval/protocol.h"
 
+#include "datasets/umd_format.h"
+
 #include <omp.h>
 
 #include <cmath>
@@ -77,8 +79,12 @@ ProtocolTable mean_table(const std::vector<AffordanceScores>& per_image) {
 }  // namespace
 
 const std::array<std::string_view, kNumAffordances>& affordance_names() {
-  static const std::array<std::string_view, kNumAffordances> names = {"grasp", "cut",     "scoop",     "contain",
-                                                                      "pound", "support", "wrap-grasp"};
+  // Views of the dataset vocabulary (datasets/umd_format.h), without its background entry.
+  static const std::array<std::string_view, kNumAffordances> names = [] {
+    std::array<std::string_view, kNumAffordances> n;
+    for (int a = 1; a <= kNumAffordances; ++a) n[a - 1] = datasets::affordance_names()[a];
+    return n;
+  }();
   return names;
 }
 

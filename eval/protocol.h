@@ -10,9 +10,11 @@
 #include <string_view>
 #include <vector>
 
+#include "datasets/umd_format.h"
+
 namespace affctx::eval {
 
-inline constexpr int kNumAffordances = 7;  // ids 1..7; 0 is background
+inline constexpr int kNumAffordances = datasets::kNumAffordances;  // ids 1..7; 0 is background
 inline constexpr int kNumRanks = 9;        // R in the reference code
 
 using AffordanceScores = std::array<std::optional<double>, kNumAffordances>;  // index a - 1; empty = no score
