@@ -10,9 +10,11 @@ configured size (the 640x480 UMD frame resized by data.shorter_side / data.max_s
 W warm-up runs, once per thread count (each in its own process, so peak memory is per run), and prints JSON with
 the faster run of each phase, the forward time and FLOPs of each part, and peak RSS.
 
-The same layers, channel counts, sizes, RoI counts, RoIAlign (torchvision.ops.roi_align with the same spatial
-scale and sampling ratio), region attention, dropout, losses (CE, smooth-L1, BCE; KL for mask_loss: kl), SGD
-(momentum, weight decay, the Caffe bias rule and frozen groups of solver.lr_mult) and gradient clipping as ours.
+The same layers (with model.backbone_pools, model.input_std's input scaling and model.norm: group as
+nn.GroupNorm with the groups layers/group_norm.cpp picks), channel counts, sizes, RoI counts, RoIAlign
+(torchvision.ops.roi_align with the same spatial scale and sampling ratio), region attention, dropout, losses (CE,
+smooth-L1, BCE; KL for mask_loss: kl), SGD (momentum, weight decay, the Caffe bias rule and frozen groups of
+solver.lr_mult) and gradient clipping as ours.
 What differs, on purpose: the anchor, proposal, RoI and mask targets are fixed random targets of the same sizes,
 drawn once before timing, and inference runs the detection head on P fixed proposals and the mask branch on D
 fixed detections (no proposal decoding, NMS or mask pasting). We time the network, not the target code: compare
@@ -44,8 +46,9 @@ MASK_CLASSES = 8
 # layers/affcontext_config.h's defaults, for the keys a config leaves out.
 MODEL_DEFAULTS = {
     "attention": True, "attribute": True, "mask_loss": "ce", "multi": False, "multi_ranks": 3,
-    "attention_alpha": "scalar", "backbone_width": 1.0, "input_std": 1.0, "rpn_channels": 512,
-    "anchor_scales": [2, 4, 8, 16, 32], "anchor_ratios": [0.5, 1, 2], "feat_stride": 16, "rpn_batch": 256,
+    "attention_alpha": "scalar", "backbone_width": 1.0, "input_std": 1.0, "backbone_pools": 4, "norm": "none",
+    "norm_groups": 8, "rpn_channels": 512,
+    "anchor_scales": [2, 4, 8, 16, 32], "anchor_ratios": [0.5, 1, 2], "rpn_batch": 256,
     "rpn_fg_fraction": 0.5, "rpn_post_nms_test": 1000, "rois_per_image": 36, "roi_fg_fraction": 0.25,
     "roi_size": 7, "roi_sampling_ratio": 2, "roi_aligned": False, "fc_dim": 4096, "dropout": 0.5,
     "class_specific_bbox": True, "mask_channels": 512, "mask_fine_channels": 512, "deconv1": [8, 4, 1],
@@ -137,6 +140,20 @@ def build_network(torch, m):
             d.bias.zero_()
         return d
 
+    def group_norm(channels):
+        """GroupNorm(norm_groups) as layers/group_norm.cpp: groups cut to the largest divisor of channels; None
+        when model.norm is none."""
+        if m["norm"] == "none":
+            return None
+        groups = min(m["norm_groups"], channels)
+        while channels % groups:
+            groups -= 1
+        return nn.GroupNorm(groups, channels, eps=1e-5)
+
+    def conv_norm_relu(conv_module, norm, x):
+        x = conv_module(x)
+        return F.relu(x if norm is None else norm(x))
+
     def linear(n_in, n_out, std=0.0):
         lin = nn.Linear(n_in, n_out)
         if std > 0:
@@ -146,28 +163,31 @@ def build_network(torch, m):
         return he(lin)
 
     class Vgg16(nn.Module):
-        def __init__(self, width, input_std):
+        def __init__(self, width, input_std, pools):
             super().__init__()
             c_in = 3
             self.stages = []
+            self.pools = pools
+            self.input_scale = 1.0 / input_std
             for s, (base, depth) in enumerate(zip((64, 128, 256, 512, 512), (2, 2, 3, 3, 3))):
                 c_out = max(1, math.floor(base * width + 0.5))
                 names = []
                 for k in range(depth):
                     name = f"conv{s + 1}_{k + 1}"
                     self.add_module(name, conv(c_in, c_out, 3))
+                    self.add_module(f"gn{s + 1}_{k + 1}", group_norm(c_out))
                     names.append(name)
                     c_in = c_out
                 self.stages.append(names)
-            with torch.no_grad():
-                self.conv1_1.weight /= input_std
             self.out_channels = c_in
 
-        def forward(self, x):  # [1, 3, H, W] -> [1, C, ceil(H/16), ceil(W/16)]
+        def forward(self, x):  # [1, 3, H, W] -> [1, C, ceil(H/2^pools), ceil(W/2^pools)]
+            if self.input_scale != 1.0:  # the input is scaled, not conv1_1's init (layers/vgg16.cpp)
+                x = x * self.input_scale
             for s, names in enumerate(self.stages):
                 for name in names:
-                    x = F.relu(getattr(self, name)(x))
-                if s + 1 < len(self.stages):
+                    x = conv_norm_relu(getattr(self, name), getattr(self, "gn" + name[4:]), x)
+                if s < self.pools:
                     x = F.max_pool2d(x, 2, 2, ceil_mode=True)
             return x
 
@@ -244,24 +264,30 @@ def build_network(torch, m):
             self.conv_c2 = conv(f, f, 3)
             self.deconv3 = deconv(f, f, m["deconv3"])
             self.classifier = conv(f, MASK_CLASSES, 1)
+            for name, channels in (("reduce", c), ("conv_a", c), ("conv_b1", c), ("conv_b2", c), ("conv_c1", f),
+                                   ("conv_c2", f)):
+                self.add_module(name + "_gn", group_norm(channels))
+
+        def cnr(self, name, x):
+            return conv_norm_relu(getattr(self, name), getattr(self, name + "_gn"), x)
 
         def forward(self, x):  # [F, C, 7, 7] -> logits [F, 8, M, M]
-            x = F.relu(self.reduce(x))
-            x = F.relu(self.conv_a(x))
+            x = self.cnr("reduce", x)
+            x = self.cnr("conv_a", x)
             x = self.deconv1(x)
-            x = F.relu(self.conv_b1(x))
-            x = F.relu(self.conv_b2(x))
+            x = self.cnr("conv_b1", x)
+            x = self.cnr("conv_b2", x)
             if self.attention is not None:
                 x = self.attention(x)
             x = self.deconv2(x)
-            x = F.relu(self.conv_c1(x))
-            x = F.relu(self.conv_c2(x))
+            x = self.cnr("conv_c1", x)
+            x = self.cnr("conv_c2", x)
             return self.classifier(self.deconv3(x))
 
     class AffContext(nn.Module):
         def __init__(self):
             super().__init__()
-            self.backbone = Vgg16(m["backbone_width"], m["input_std"])
+            self.backbone = Vgg16(m["backbone_width"], m["input_std"], m["backbone_pools"])
             c = self.backbone.out_channels
             self.rpn = RpnHead(c, m["rpn_channels"], len(m["anchor_scales"]) * len(m["anchor_ratios"]))
             self.detection = DetectionHead(c)
@@ -370,7 +396,7 @@ def run_worker(args, cfg):
     sgd = torch.optim.SGD(params, lr=float(solver["lr"]), momentum=float(solver["momentum"]))
     trainable = [p for g in params for p in g["params"]]
     clip = float(solver.get("clip_grad_norm", 0) or 0)
-    scale = 1.0 / m["feat_stride"]
+    scale = 1.0 / (1 << m["backbone_pools"])  # AffContextConfig::feat_stride()
     ratio = m["roi_sampling_ratio"]
     aligned = bool(m["roi_aligned"])
     roi = m["roi_size"]
@@ -383,7 +409,7 @@ def run_worker(args, cfg):
 
     # ---- fixed random targets of the sizes ours computes ----
     feat_h, feat_w = height, width
-    for _ in range(4):
+    for _ in range(m["backbone_pools"]):
         feat_h, feat_w = (feat_h + 1) // 2, (feat_w + 1) // 2
     num_anchors = feat_h * feat_w * len(m["anchor_scales"]) * len(m["anchor_ratios"])
     labeled = min(num_anchors, m["rpn_batch"])
