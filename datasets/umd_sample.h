@@ -34,6 +34,12 @@ struct UmdSample {
 // The same sample mirrored left-right: image, maps and box (flipped toggles).
 UmdSample flip_sample(const UmdSample& sample);
 
+// The same sample zoomed by `factor` about the centre of its box, at the same size: the image bilinear (outside
+// the original, 0, i.e. the channel means), the maps nearest-neighbour, the box mapped exactly and clipped to the
+// image, the attributes re-read from the zoomed label (a zoom-in can crop a part off) and `scale` multiplied by
+// the factor. Scale augmentation for training (data.scale_jitter); factor 1 returns a copy. factor must be > 0.
+UmdSample zoom_sample(const UmdSample& sample, float factor);
+
 // The original-resolution maps of a frame, for evaluation at full size.
 struct FullResolutionLabels {
   cv::Mat label;               // CV_8U original HxW

@@ -125,6 +125,12 @@ Experiment read_experiment(Config& c, const std::filesystem::path& config_path) 
   e.name = config_path.stem().string();
   e.data = read_data(c, config_path);
   e.prefetch = c.get<int>("data.prefetch", 4, 1, 256);
+  const std::vector<double> jitter = c.get<std::vector<double>>("data.scale_jitter", {1.0, 1.0});
+  if (jitter.size() != 2 || !(jitter[0] >= 0.25 && jitter[0] <= jitter[1] && jitter[1] <= 4.0))
+    throw ConfigError(c.origin("data.scale_jitter") +
+                      ": data.scale_jitter: expected [lo, hi] with 0.25 <= lo <= hi <= 4 (zoom factors)");
+  e.scale_jitter_min = static_cast<float>(jitter[0]);
+  e.scale_jitter_max = static_cast<float>(jitter[1]);
   e.model = read_model(c);
 
   SolverSpec& s = e.solver;

@@ -39,6 +39,9 @@ struct Experiment {
   std::filesystem::path config_path;
   datasets::DatasetOptions data; // side is set by the user of the options (train for training)
   int prefetch = 4;
+  // data.scale_jitter [lo, hi]: each training sample is zoomed about its box by a factor drawn log-uniformly from
+  // [lo, hi] (datasets::zoom_sample). [1, 1] (the default, and the paper) leaves samples as they are.
+  float scale_jitter_min = 1.f, scale_jitter_max = 1.f;
   AffContextConfig model;
   SolverSpec solver;
   uint64_t seed = 1;

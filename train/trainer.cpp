@@ -132,6 +132,12 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
         it = (epoch + 1) * per_epoch;
         break;
       }
+      if (ex.scale_jitter_min != 1.f || ex.scale_jitter_max != 1.f) {
+        // Log-uniform, so zooming in and out by the same ratio are equally likely; drawn from train_rng, whose
+        // state the checkpoints keep, so a resumed run zooms as the uninterrupted one does.
+        const double factor = std::exp(train_rng.uniform(std::log(ex.scale_jitter_min), std::log(ex.scale_jitter_max)));
+        *sample = datasets::zoom_sample(*sample, static_cast<float>(factor));
+      }
       const Tensor image = sample->image.reshape({1, 3, sample->image.size(1), sample->image.size(2)});
       const LossTerms losses = model.forward_train(image, sample->scale, ground_truth_of(*sample), train_rng);
       std::vector<double> values;

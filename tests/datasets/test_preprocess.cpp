@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "datasets/preprocess.h"
 #include "datasets/umd_sample.h"
@@ -118,6 +119,45 @@ TEST(Preprocess, FlipMirrorsImageMapsAndBoxTogether) {
   // The flipped box is the tight box of the flipped label.
   EXPECT_EQ(flipped.box, tight_box(flipped.label));
   EXPECT_EQ(flip_sample(flipped).box, sample.box);
+}
+
+TEST(Preprocess, ZoomScalesImageMapsAndBoxAboutTheBoxCentre) {
+  // A 40x30 sample whose object (label 4, box [10, 8, 30, 20)) is a bright rectangle on a zero background.
+  UmdSample sample;
+  const int h = 30, w = 40;
+  sample.image = Tensor(Shape{3, h, w});
+  sample.label = cv::Mat(h, w, CV_8U, cv::Scalar(0));
+  sample.label(cv::Rect(10, 8, 20, 12)).setTo(4);
+  sample.label(cv::Rect(10, 8, 2, 12)).setTo(1);  // a thin grasp part at the left edge of the object
+  for (int k = 0; k < 7; ++k) sample.ranks.push_back(sample.label == k + 1);
+  for (int c = 0; c < 3; ++c)
+    for (int y = 8; y < 20; ++y)
+      for (int x = 10; x < 30; ++x) sample.image[(c * h + y) * w + x] = 50.f;
+  sample.box = tight_box(sample.label);
+  sample.attributes = attributes_present(sample.label);
+  sample.scale = 0.5f;
+
+  const UmdSample out = zoom_sample(sample, 0.5f);  // about the centre (20, 14)
+  EXPECT_EQ(out.box, (Box{15, 11, 25, 17}));
+  EXPECT_EQ(out.box, tight_box(out.label)) << "the mapped box is the tight box of the zoomed label";
+  EXPECT_FLOAT_EQ(out.scale, 0.25f);
+  EXPECT_EQ(out.label.at<uint8_t>(14, 20), 4);
+  EXPECT_EQ(out.label.at<uint8_t>(14, 15), 1);
+  EXPECT_EQ(out.label.at<uint8_t>(5, 5), 0);
+  EXPECT_EQ(out.ranks[3].at<uint8_t>(14, 20), 255);
+  EXPECT_NEAR(out.image[(1 * h + 14) * w + 20], 50.f, 1e-3);
+  EXPECT_FLOAT_EQ(out.image[(1 * h + 5) * w + 5], 0.f) << "outside the object stays background";
+  EXPECT_EQ(sample.label.at<uint8_t>(8, 10), 1) << "the original must not change";
+
+  // Zooming in 3x crops: the box is clipped to the image and the grasp part, pushed out, leaves the attributes.
+  const UmdSample in = zoom_sample(sample, 3.f);
+  EXPECT_EQ(in.box, (Box{0, 0, 40, 30}));
+  EXPECT_EQ(in.attributes[0], 0.f);
+  EXPECT_EQ(in.attributes[3], 1.f);
+  EXPECT_NEAR(in.image[(2 * h + 15) * w + 20], 50.f, 1e-3);
+
+  EXPECT_EQ(zoom_sample(sample, 1.f).box, sample.box);
+  EXPECT_THROW(zoom_sample(sample, 0.f), std::invalid_argument);
 }
 
 }  // namespace

@@ -186,6 +186,8 @@ TEST(Experiment, SchemaErrorsNameTheKeyTheFileAndTheLine) {
       {"data:\n  depth_range_mm: [300]\n", "data.depth_range_mm", "near < far", 3},
       {"data:\n  frame_size: [640]\n", "data.frame_size", "[width, height]", 3},
       {"data:\n  frame_size: [640, 0]\n", "data.frame_size", "[width, height]", 3},
+      {"data:\n  scale_jitter: [1.2, 0.8]\n", "data.scale_jitter", "0.25 <= lo <= hi <= 4", 3},
+      {"data:\n  scale_jitter: [0.1, 1]\n", "data.scale_jitter", "0.25 <= lo <= hi <= 4", 3},
       // consistency checks of the network (AffContextConfig::validate), pointed at the line that set the value
       {"model:\n  roi_fg_fraction: 0\n", "model.roi_fg_fraction", "(0, 1]", 3},
       {"model:\n  deconv1: [1, 1, 5]\n", "model.deconv1", "empty mask", 3},

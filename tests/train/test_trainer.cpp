@@ -65,7 +65,8 @@ void expect_same_weights(const fs::path& a, const fs::path& b) {
 // schedules and per-thread partial sums combined in a fixed order, so equal thread counts give equal bits.
 TEST(Trainer, ResumedRunGivesExactlyTheLossesOfAnUninterruptedOne) {
   TempDir dir;
-  const std::vector<std::string> schedule{"solver.lr_step_epochs=1"};  // 16 training frames: lr steps at 16
+  // 16 training frames: lr steps at 16. The scale jitter draws from the training RNG, which resume restores.
+  const std::vector<std::string> schedule{"solver.lr_step_epochs=1", "data.scale_jitter=[0.8, 1.25]"};
   const Experiment straight = tiny_experiment(dir / "straight", 24, schedule);
   const Experiment pieces = tiny_experiment(dir / "pieces", 24, schedule);
 
