@@ -13,6 +13,7 @@ data:
   shorter_side: 600
   max_side: 1000
   flip: true                    # horizontal flips double the training set
+  scale_jitter: [1.0, 1.0]      # training zoom about the object, log-uniform in [lo, hi]; [1, 1]: none (paper)
   skip_bad: false               # true: warn and skip unreadable frames instead of stopping
   cache_dir: ""                 # non-empty: cache the preprocessed dataset in HDF5 there
   prefetch: 4                   # frames decoded ahead on a background thread
@@ -78,6 +79,7 @@ solver:
   lr_gamma: 0.1
   warmup_iterations: 0
   clip_grad_norm: 0             # 0: off
+  ema_decay: 0                  # > 0: weights.h5 is an exponential moving average of the weights (0: last iterate, the paper)
   bias_lr_mult: 2               # Caffe convention of the public code: biases learn twice as fast, no decay
   lr_mult:                      # by parameter-name prefix; 0 freezes (the public code freezes conv1 and conv2)
     backbone.conv1: 0

@@ -138,6 +138,7 @@ Experiment read_experiment(Config& c, const std::filesystem::path& config_path) 
   if (!(s.lr > 0.0))  // the range is inclusive; a zero base rate would only fail later, in the schedule
     throw ConfigError(c.origin("solver.lr") + ": solver.lr: must be > 0, got 0");
   s.momentum = c.get<double>("solver.momentum", s.momentum, 0.0, 0.999);
+  s.ema_decay = c.get<double>("solver.ema_decay", s.ema_decay, 0.0, 0.99999);
   s.weight_decay = c.get<double>("solver.weight_decay", s.weight_decay, 0.0, 1.0);
   s.epochs = c.get<int>("solver.epochs", s.epochs, 1, 100000);
   s.iterations = c.get<int64_t>("solver.iterations", s.iterations, 0, std::numeric_limits<int64_t>::max());

@@ -26,6 +26,9 @@ struct SolverSpec {
   double clip_grad_norm = 0;
   double bias_lr_mult = 2;
   std::vector<std::pair<std::string, double>> lr_mult;  // name prefix -> multiplier
+  // > 0: keep an exponential moving average of the weights (train/weight_average.h); weights.h5 then holds the
+  // average and weights_last.h5 the last iterate. 0 (the default, and the paper): weights.h5 is the last iterate.
+  double ema_decay = 0;
 };
 
 struct EvalSpec {

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "datasets/prefetch.h"
@@ -15,6 +16,7 @@
 #include "train/memory.h"
 #include "train/progress.h"
 #include "train/signals.h"
+#include "train/weight_average.h"
 #include "train/weights_io.h"
 
 namespace affctx::train {
@@ -70,13 +72,23 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
   schedule_options.warmup_iters = ex.solver.warmup_iterations;
   const StepSchedule schedule(schedule_options);
   Rng train_rng(ex.seed + 1);
+  std::optional<WeightAverage> average;
+  if (ex.solver.ema_decay > 0) average.emplace(params, ex.solver.ema_decay);
 
   CheckpointDir checkpoints(ex.output_dir, ex.keep_last);
   int64_t start = 0;
   if (options.resume) {
     if (auto ck = checkpoints.load_latest(&log)) {
       copy_into_parameters(ck->tensors, params, ck->path.string());
-      sgd.load_state(ck->optimizer);
+      // The optimizer group holds the momentum buffers and, behind kAveragePrefix, the weight average.
+      NamedTensors momentum, averaged;
+      const std::string prefix = kAveragePrefix;
+      for (const auto& [name, tensor] : ck->optimizer) {
+        if (name.rfind(prefix, 0) == 0) averaged.emplace_back(name.substr(prefix.size()), tensor);
+        else momentum.emplace_back(name, tensor);
+      }
+      sgd.load_state(momentum);
+      if (average) average->load(averaged, ck->path.string());
       train_rng.set_state(ck->metadata.at("train_rng"));
       start = ck->iteration;
       log << "resuming from " << ck->path.string() << " (iteration " << start << ")\n";
@@ -106,7 +118,10 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
   auto save_checkpoint = [&](int64_t iteration) {
     std::map<std::string, std::string> meta{{"train_rng", train_rng.state()}, {"config", ex.resolved_yaml},
                                             {"total_iterations", std::to_string(total)}};
-    const fs::path path = checkpoints.save(iteration, parameter_tensors(params), sgd.state(), meta);
+    NamedTensors optimizer_state = sgd.state();
+    if (average)
+      for (const auto& [name, tensor] : average->tensors()) optimizer_state.emplace_back(kAveragePrefix + name, tensor);
+    const fs::path path = checkpoints.save(iteration, parameter_tensors(params), optimizer_state, meta);
     try {
       plot_loss_log(loss_log.path(), ex.output_dir / "loss.png");
     } catch (const std::exception& e) {
@@ -167,6 +182,7 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
                                  "; the last good checkpoint is in " + checkpoints.folder().string());
       }
       sgd.zero_grad();
+      if (average) average->update(it + 1);
       ++it;
       ++done_here;
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ti).count();
@@ -191,10 +207,16 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
   if (result.finished) {
     WeightsFile weights;
     weights.tensors = parameter_tensors(params);
-    weights.attributes = {{"config", ex.resolved_yaml}, {"iterations", std::to_string(it)}};
+    weights.attributes = {{"config", ex.resolved_yaml}, {"iterations", std::to_string(it)}, {"weights", "last"}};
     result.weights = ex.output_dir / "weights.h5";
+    if (average) {
+      save_weights(ex.output_dir / "weights_last.h5", weights);
+      weights.tensors = average->tensors();
+      weights.attributes["weights"] = "average (solver.ema_decay " + std::to_string(ex.solver.ema_decay) + ")";
+      log << "last iterate: " << (ex.output_dir / "weights_last.h5").string() << "\n";
+    }
     save_weights(result.weights, weights);
-    log << "final weights: " << result.weights.string() << "\n";
+    log << "final weights" << (average ? " (weight average)" : "") << ": " << result.weights.string() << "\n";
   }
   return result;
 }

@@ -5,6 +5,7 @@
 
 #include "temp_dir.h"
 #include "train/sgd.h"
+#include "train/weight_average.h"
 
 namespace affctx {
 namespace train {
@@ -124,7 +125,7 @@ TEST(Sgd, StateRoundTripAndMismatchesReportedTogether) {
   ASSERT_EQ(second.state().size(), 1u);
   EXPECT_FLOAT_EQ(second.state()[0].second[1], saved[0].second[1]);
 
-  NamedTensors bad = {{"nope", Tensor({1})}, {"a", Tensor({3})}, {"frozen", Tensor({1})}};
+  NamedTensors bad = {{"nope", Tensor({1})}, {"a", Tensor(Shape{3})}, {"frozen", Tensor({1})}};
   const std::string message = error_of<std::runtime_error>([&] { second.load_state(bad); });
   EXPECT_NE(message.find("nope"), std::string::npos) << message;
   EXPECT_NE(message.find("a: shape [3]"), std::string::npos) << message;
@@ -136,6 +137,34 @@ TEST(Sgd, RejectsBadOptions) {
   EXPECT_THROW(Sgd({{"a", a}, {"a", a}}, SgdOptions{}), std::invalid_argument);
   EXPECT_THROW(Sgd({{"a", a}}, SgdOptions{1.0f, 0.0f, 0.0f}), std::invalid_argument);
   EXPECT_THROW(Sgd({{"a", a}}, SgdOptions{}, {{"a", -1.0f, 1.0f}}), std::invalid_argument);
+}
+
+TEST(WeightAverage, FollowsTheWeightsWithTheWarmedUpDecay) {
+  Variable w = param({1.0f, -2.0f});
+  WeightAverage average({{"w", w}}, 0.99);
+  EXPECT_DOUBLE_EQ(average.decay_at(1), 2.0 / 11.0);  // (1 + t) / (10 + t) while it is below the decay
+  EXPECT_DOUBLE_EQ(average.decay_at(100000), 0.99);
+  w.mutable_value()[0] = 3.0f;
+  w.mutable_value()[1] = 0.0f;
+  average.update(1);
+  const float d = 2.0f / 11.0f;
+  EXPECT_NEAR(average.tensors()[0].second[0], d * 1.0f + (1 - d) * 3.0f, 1e-6);
+  EXPECT_NEAR(average.tensors()[0].second[1], d * -2.0f, 1e-6);
+  EXPECT_FLOAT_EQ(w.value()[0], 3.0f) << "the weights themselves are untouched";
+
+  // Restoring: every parameter by name and shape, or an error naming the source and each problem.
+  WeightAverage restored({{"w", w}}, 0.99);
+  restored.load(average.tensors(), "ckpt.h5");
+  EXPECT_FLOAT_EQ(restored.tensors()[0].second[0], average.tensors()[0].second[0]);
+  try {
+    restored.load({{"v", Tensor(Shape{2})}}, "ckpt.h5");
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("ckpt.h5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("w: missing"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(restored.load({{"w", Tensor(Shape{3})}}, "ckpt.h5"), std::runtime_error);
+  EXPECT_THROW(WeightAverage({{"w", w}}, 1.0), std::invalid_argument);
 }
 
 }  // namespace

@@ -65,8 +65,10 @@ void expect_same_weights(const fs::path& a, const fs::path& b) {
 // schedules and per-thread partial sums combined in a fixed order, so equal thread counts give equal bits.
 TEST(Trainer, ResumedRunGivesExactlyTheLossesOfAnUninterruptedOne) {
   TempDir dir;
-  // 16 training frames: lr steps at 16. The scale jitter draws from the training RNG, which resume restores.
-  const std::vector<std::string> schedule{"solver.lr_step_epochs=1", "data.scale_jitter=[0.8, 1.25]"};
+  // 16 training frames: lr steps at 16. The scale jitter draws from the training RNG and the weight average lives
+  // in the checkpoints' optimizer group: resume restores both.
+  const std::vector<std::string> schedule{"solver.lr_step_epochs=1", "data.scale_jitter=[0.8, 1.25]",
+                                          "solver.ema_decay=0.9"};
   const Experiment straight = tiny_experiment(dir / "straight", 24, schedule);
   const Experiment pieces = tiny_experiment(dir / "pieces", 24, schedule);
 
@@ -108,6 +110,18 @@ TEST(Trainer, ResumedRunGivesExactlyTheLossesOfAnUninterruptedOne) {
   EXPECT_LT(rows_straight[0].back(), rows_straight[10].back());
   EXPECT_NEAR(rows_straight[20].back(), 0.1 * rows_straight[10].back(), 1e-12);
   expect_same_weights(straight.output_dir / "weights.h5", pieces.output_dir / "weights.h5");
+  expect_same_weights(straight.output_dir / "weights_last.h5", pieces.output_dir / "weights_last.h5");
+  // weights.h5 is the average, not the last iterate.
+  const WeightsFile averaged = read_weights(straight.output_dir / "weights.h5");
+  const WeightsFile last = read_weights(straight.output_dir / "weights_last.h5");
+  EXPECT_EQ(averaged.attributes.at("weights").rfind("average", 0), 0u);
+  EXPECT_EQ(last.attributes.at("weights"), "last");
+  ASSERT_EQ(averaged.tensors.size(), last.tensors.size());
+  double differ = 0;
+  for (size_t i = 0; i < last.tensors.size(); ++i)
+    for (int64_t k = 0; k < last.tensors[i].second.numel(); ++k)
+      differ = std::max(differ, std::abs(double(averaged.tensors[i].second[k]) - last.tensors[i].second[k]));
+  EXPECT_GT(differ, 0.0);
 }
 
 TEST(Trainer, WritesTheResolvedConfigTheCurveAndTheFinalWeights) {
