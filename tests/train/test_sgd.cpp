@@ -125,7 +125,7 @@ TEST(Sgd, StateRoundTripAndMismatchesReportedTogether) {
   ASSERT_EQ(second.state().size(), 1u);
   EXPECT_FLOAT_EQ(second.state()[0].second[1], saved[0].second[1]);
 
-  NamedTensors bad = {{"nope", Tensor({1})}, {"a", Tensor(Shape{3})}, {"frozen", Tensor({1})}};
+  NamedTensors bad = {{"nope", Tensor({1})}, {"a", Tensor({3})}, {"frozen", Tensor({1})}};
   const std::string message = error_of<std::runtime_error>([&] { second.load_state(bad); });
   EXPECT_NE(message.find("nope"), std::string::npos) << message;
   EXPECT_NE(message.find("a: shape [3]"), std::string::npos) << message;
