@@ -80,14 +80,8 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
   if (options.resume) {
     if (auto ck = checkpoints.load_latest(&log)) {
       copy_into_parameters(ck->tensors, params, ck->path.string());
-      // The optimizer group holds the momentum buffers and, behind kAveragePrefix, the weight average.
-      NamedTensors momentum, averaged;
-      const std::string prefix = kAveragePrefix;
-      for (const auto& [name, tensor] : ck->optimizer) {
-        if (name.rfind(prefix, 0) == 0) averaged.emplace_back(name.substr(prefix.size()), tensor);
-        else momentum.emplace_back(name, tensor);
-      }
-      sgd.load_state(momentum);
+      const NamedTensors averaged = WeightAverage::take_from(&ck->optimizer);
+      sgd.load_state(ck->optimizer);
       if (average) average->load(averaged, ck->path.string());
       train_rng.set_state(ck->metadata.at("train_rng"));
       start = ck->iteration;
@@ -119,8 +113,7 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
     std::map<std::string, std::string> meta{{"train_rng", train_rng.state()}, {"config", ex.resolved_yaml},
                                             {"total_iterations", std::to_string(total)}};
     NamedTensors optimizer_state = sgd.state();
-    if (average)
-      for (const auto& [name, tensor] : average->tensors()) optimizer_state.emplace_back(kAveragePrefix + name, tensor);
+    if (average) average->append_to(&optimizer_state);
     const fs::path path = checkpoints.save(iteration, parameter_tensors(params), optimizer_state, meta);
     try {
       plot_loss_log(loss_log.path(), ex.output_dir / "loss.png");

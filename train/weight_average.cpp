@@ -50,4 +50,19 @@ void WeightAverage::load(const NamedTensors& saved, const std::string& source) {
   for (auto& [name, tensor] : average_) tensor = by_name.at(name)->clone();
 }
 
+void WeightAverage::append_to(NamedTensors* optimizer_state) const {
+  for (const auto& [name, tensor] : average_) optimizer_state->emplace_back(kAveragePrefix + name, tensor);
+}
+
+NamedTensors WeightAverage::take_from(NamedTensors* optimizer_state) {
+  const std::string prefix = kAveragePrefix;
+  NamedTensors rest, averaged;
+  for (auto& [name, tensor] : *optimizer_state) {
+    if (name.rfind(prefix, 0) == 0) averaged.emplace_back(name.substr(prefix.size()), std::move(tensor));
+    else rest.emplace_back(std::move(name), std::move(tensor));
+  }
+  *optimizer_state = std::move(rest);
+  return averaged;
+}
+
 }  // namespace affctx::train

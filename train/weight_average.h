@@ -26,6 +26,12 @@ class WeightAverage {
   // The average restored from a checkpoint; throws std::runtime_error naming `source` and every missing or
   // mis-shaped parameter.
   void load(const NamedTensors& saved, const std::string& source);
+
+  // Checkpoints keep the average in their optimizer group, each tensor's name behind kAveragePrefix:
+  // append_to adds it to an optimizer state, take_from moves it out of one (leaving the momentum buffers) and
+  // returns it under the parameters' names (empty when the checkpoint holds no average).
+  void append_to(NamedTensors* optimizer_state) const;
+  static NamedTensors take_from(NamedTensors* optimizer_state);
   // The decay used at `step`.
   double decay_at(int64_t step) const;
 
@@ -35,7 +41,6 @@ class WeightAverage {
   double decay_;
 };
 
-// Checkpoints keep the average in their optimizer group, each tensor's name behind this prefix.
 inline constexpr const char* kAveragePrefix = "average.";
 
 }  // namespace affctx::train
