@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -12,18 +13,99 @@ namespace affctx::datasets {
 DepthMode parse_depth_mode(const std::string& text) {
   if (text == "minmax") return DepthMode::kMinMax;
   if (text == "fixed") return DepthMode::kFixed;
-  throw std::invalid_argument("unknown depth mode '" + text + "' (expected minmax or fixed)");
+  if (text == "table") return DepthMode::kTable;
+  throw std::invalid_argument("unknown depth mode '" + text + "' (expected minmax, fixed or table)");
 }
 
-std::string depth_mode_name(DepthMode mode) { return mode == DepthMode::kMinMax ? "minmax" : "fixed"; }
+std::string depth_mode_name(DepthMode mode) {
+  switch (mode) {
+    case DepthMode::kMinMax: return "minmax";
+    case DepthMode::kFixed: return "fixed";
+    case DepthMode::kTable: return "table";
+  }
+  return "?";
+}
+
+namespace {
+
+// Missing: 0 (Kinect) or NaN (re-saved float maps); valid = finite and positive.
+bool valid_depth(float d) { return std::isfinite(d) && d > 0.f; }
+
+}  // namespace
+
+TablePlane fit_table_plane(const cv::Mat& depth_mm) {
+  if (depth_mm.type() != CV_32F) throw std::invalid_argument("fit_table_plane: depth must be CV_32F millimetres");
+  constexpr int kStep = 4, kMinSamples = 50;
+  std::vector<cv::Vec3f> samples;  // x, y, z
+  for (int r = 0; r < depth_mm.rows; r += kStep) {
+    const float* row = depth_mm.ptr<float>(r);
+    for (int c = 0; c < depth_mm.cols; c += kStep)
+      if (valid_depth(row[c])) samples.push_back({static_cast<float>(c), static_cast<float>(r), row[c]});
+  }
+  TablePlane plane;
+  if (static_cast<int>(samples.size()) < kMinSamples) return plane;
+  // Normal equations in double about the image centre (well conditioned): [x - cx, y - cy, 1] . [a b c'] = z.
+  const double cx = depth_mm.cols / 2.0, cy = depth_mm.rows / 2.0;
+  std::vector<float> residual(samples.size()), sorted;
+  bool fitted = false;
+  for (const double band : {0.0, 30.0, 15.0, 8.0, 8.0}) {
+    // The band is centred on the median residual: the table is most of the frame, so the median sits on it
+    // even while the plane is still pulled towards the object.
+    for (size_t i = 0; i < samples.size(); ++i)
+      residual[i] = static_cast<float>(samples[i][2] - (plane.a * samples[i][0] + plane.b * samples[i][1] + plane.c));
+    sorted = residual;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double centre = sorted[sorted.size() / 2];
+    cv::Matx33d ata = cv::Matx33d::zeros();
+    cv::Vec3d atz(0, 0, 0);
+    int used = 0;
+    for (size_t i = 0; i < samples.size(); ++i) {
+      if (fitted && std::abs(residual[i] - centre) > band) continue;
+      const cv::Vec3d v(samples[i][0] - cx, samples[i][1] - cy, 1.0);
+      ata += v * v.t();
+      atz += v * static_cast<double>(samples[i][2]);
+      ++used;
+    }
+    cv::Vec3d solution;
+    if (used < kMinSamples || !cv::solve(ata, atz, solution, cv::DECOMP_CHOLESKY)) {
+      if (!fitted) plane.c = plane.c + centre;  // flat at the median depth
+      plane.inliers = 0;
+      return plane;
+    }
+    plane.a = solution[0];
+    plane.b = solution[1];
+    plane.c = solution[2] - solution[0] * cx - solution[1] * cy;
+    plane.inliers = used;
+    fitted = true;
+  }
+  return plane;
+}
 
 cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options) {
   if (depth.type() != CV_16U && depth.type() != CV_32F)
     throw std::invalid_argument("normalize_depth: depth must be CV_16U or CV_32F");
   cv::Mat mm;
   depth.convertTo(mm, CV_32F);
-  // Missing: 0 (Kinect) or NaN (re-saved float maps); valid = finite and positive.
-  const auto valid = [](float d) { return std::isfinite(d) && d > 0.f; };
+  const auto valid = valid_depth;
+  if (options.depth_mode == DepthMode::kTable) {
+    if (!(options.table_max_height_mm > 0.f))
+      throw std::invalid_argument("normalize_depth: the table height range must be > 0 mm (got " +
+                                  std::to_string(options.table_max_height_mm) + ")");
+    const TablePlane plane = fit_table_plane(mm);
+    const float per_mm = 255.f / options.table_max_height_mm;
+    cv::Mat out(mm.size(), CV_32F, cv::Scalar(0));
+    if (plane.inliers == 0) return out;
+    for (int r = 0; r < mm.rows; ++r) {
+      const float* in_row = mm.ptr<float>(r);
+      float* out_row = out.ptr<float>(r);
+      for (int c = 0; c < mm.cols; ++c) {
+        if (!valid(in_row[c])) continue;
+        const double height = plane.a * c + plane.b * r + plane.c - in_row[c];
+        out_row[c] = std::clamp(static_cast<float>(height) * per_mm, 0.f, 255.f);
+      }
+    }
+    return out;
+  }
 
   float lo = options.fixed_min_mm, hi = options.fixed_max_mm;
   if (options.depth_mode == DepthMode::kMinMax) {

@@ -20,9 +20,11 @@ namespace affctx::datasets {
 // How depth (millimetres) becomes [0, 255]. The paper does not say; the default is per-image min-max over the
 // valid pixels, which needs no knowledge of the camera's working range and keeps the whole 0..255 range for the
 // scene in view (a table at 0.6-1.0 m). kFixed maps [fixed_min_mm, fixed_max_mm] linearly and clamps outside,
-// so equal depths give equal values across frames.
-enum class DepthMode { kMinMax, kFixed };
-DepthMode parse_depth_mode(const std::string& text);  // "minmax" | "fixed"; throws std::invalid_argument
+// so equal depths give equal values across frames. kTable (a departure: the paper maps depth itself) fits the
+// table plane to the valid pixels of each frame and maps the height above it, [0, table_max_height_mm], to
+// [0, 255]: a part's value is then its height, wherever it lies on a tilted table and whatever the camera distance.
+enum class DepthMode { kMinMax, kFixed, kTable };
+DepthMode parse_depth_mode(const std::string& text);  // "minmax" | "fixed" | "table"; throws std::invalid_argument
 std::string depth_mode_name(DepthMode mode);
 
 struct PreprocessOptions {
@@ -31,7 +33,19 @@ struct PreprocessOptions {
   DepthMode depth_mode = DepthMode::kMinMax;
   float fixed_min_mm = 400.f;
   float fixed_max_mm = 1400.f;
+  float table_max_height_mm = 160.f;
 };
+
+// The plane z = a x + b y + c (millimetres over pixel coordinates) that the most pixels of a depth map lie on.
+struct TablePlane {
+  double a = 0, b = 0, c = 0;
+  int inliers = 0;  // valid pixels within the final inlier band (of the subsampled grid the fit used)
+};
+// depth_mm: CV_32F, 0 or NaN missing. Least squares over the valid pixels of every 4th row and column, then four
+// refits on the samples within 30, 15, 8 and 8 mm of the median residual (the table is most of a UMD frame, so
+// the median stays on it while the object above it still pulls the plane). Fewer than 50 valid samples, or a
+// degenerate set of them (all on one line): inliers = 0, and the plane is not to be used.
+TablePlane fit_table_plane(const cv::Mat& depth_mm);
 
 // The means subtracted from channels (depth, green, red).
 constexpr float kDepthMean = 144.f;
@@ -40,7 +54,9 @@ constexpr float kRedMean = 122.77f;
 
 // depth: CV_16U (0 = missing) or CV_32F (0 or NaN = missing) HxW, millimetres -> CV_32F HxW in [0, 255], missing
 // -> 0. In min-max mode the nearest valid pixel maps to 0 and the farthest to 255 (all valid pixels at one depth:
-// 0). Throws std::invalid_argument on another type or a fixed range that is empty.
+// 0). In table mode a pixel's value is its height above fit_table_plane() scaled by 255 / table_max_height_mm and
+// clamped (below the table: 0); a frame whose plane cannot be fitted maps to all 0, as if no depth were valid.
+// Throws std::invalid_argument on another type, a fixed range that is empty or a table height that is not > 0.
 cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options);
 
 // bgr: CV_8UC3 HxW, depth as above -> CV_32FC3 HxW with channels (depth - 144, G - 115.95, R - 122.77).

@@ -33,6 +33,7 @@ std::string UmdDataset::cache_key() const {
   key << "affctx-umd-sample-v1 root=" << (error ? root_ : canonical.string()) << " shorter_side=" << p.shorter_side
       << " max_side=" << p.max_side << " depth=" << depth_mode_name(p.depth_mode);
   if (p.depth_mode == DepthMode::kFixed) key << " range_mm=" << p.fixed_min_mm << ".." << p.fixed_max_mm;
+  if (p.depth_mode == DepthMode::kTable) key << " table_max_height_mm=" << p.table_max_height_mm;
   key << " size=" << options_.expected_width << "x" << options_.expected_height;
   return key.str();
 }

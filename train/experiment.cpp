@@ -75,6 +75,7 @@ AffContextConfig read_model(Config& c) {
   m.score_threshold = c.get<double>(p + "score_threshold", m.score_threshold, 0.0, 1.0);
   m.keep_top = c.get<int>(p + "keep_top", m.keep_top, 0, 1000);
   m.max_detections = c.get<int>(p + "max_detections", m.max_detections, 1, 1000);
+  m.test_flip = c.get<bool>(p + "test_flip", m.test_flip);
   try {
     m.validate();
   } catch (const std::invalid_argument& e) {
@@ -95,12 +96,13 @@ datasets::DatasetOptions read_data(Config& c, const std::filesystem::path& confi
   d.split.image_test_fraction = c.get<double>("data.image_test_fraction", 0.3, 0.0, 1.0);
   d.split.image_seed = static_cast<uint64_t>(c.get<int64_t>("data.split_seed", 0, 0, std::numeric_limits<int64_t>::max()));
   d.preprocess.depth_mode =
-      datasets::parse_depth_mode(c.get<std::string>("data.depth_mode", "minmax", {"minmax", "fixed"}));
+      datasets::parse_depth_mode(c.get<std::string>("data.depth_mode", "minmax", {"minmax", "fixed", "table"}));
   const std::vector<double> range = c.get<std::vector<double>>("data.depth_range_mm", {400.0, 1400.0});
   if (range.size() != 2 || !(range[0] < range[1]))
     throw ConfigError(c.origin("data.depth_range_mm") + ": data.depth_range_mm: expected [near, far] with near < far");
   d.preprocess.fixed_min_mm = static_cast<float>(range[0]);
   d.preprocess.fixed_max_mm = static_cast<float>(range[1]);
+  d.preprocess.table_max_height_mm = static_cast<float>(c.get<double>("data.table_max_height_mm", 160.0, 1.0, 5000.0));
   // Every file of every frame must have this size (the real UMD frames are 640x480; `affctx synth` can write
   // smaller ones), so a stray file of another size is an error naming it rather than a silent resize.
   const std::vector<int> frame_size = c.get<std::vector<int>>("data.frame_size", {kUmdWidth, kUmdHeight});

@@ -36,6 +36,61 @@ TEST(Preprocess, FixedDepthRangeClampsAndNanIsZero) {
   EXPECT_THROW(normalize_depth(depth, options), std::invalid_argument);
 }
 
+// A tilted table (depth grows 0.5 mm per row and falls 0.05 mm per column from 800 mm) with Kinect-like noise,
+// a 60 mm block covering a fifth of the frame and a strip of missing pixels.
+cv::Mat tilted_table_scene(cv::Rect block, float block_height_mm) {
+  cv::Mat depth(240, 320, CV_32F);
+  cv::RNG rng(7);
+  for (int r = 0; r < depth.rows; ++r)
+    for (int c = 0; c < depth.cols; ++c)
+      depth.at<float>(r, c) = 800.f + 0.5f * r - 0.05f * c + static_cast<float>(rng.gaussian(1.5));
+  for (int r = block.y; r < block.y + block.height; ++r)
+    for (int c = block.x; c < block.x + block.width; ++c) depth.at<float>(r, c) -= block_height_mm;
+  depth(cv::Rect(0, 0, 6, depth.rows)).setTo(0);
+  return depth;
+}
+
+TEST(Preprocess, TablePlaneIsFoundUnderAnObject) {
+  const cv::Mat depth = tilted_table_scene({100, 60, 140, 110}, 60.f);  // 20% of the frame
+  const TablePlane plane = fit_table_plane(depth);
+  ASSERT_GT(plane.inliers, 0);
+  EXPECT_NEAR(plane.b, 0.5, 0.01);
+  EXPECT_NEAR(plane.a, -0.05, 0.01);
+  EXPECT_NEAR(plane.c, 800.0, 1.0);
+  // Too few valid pixels, and all of them on one row (a degenerate plane): no fit.
+  cv::Mat sparse(240, 320, CV_32F, cv::Scalar(0));
+  sparse(cv::Rect(0, 0, 20, 20)).setTo(900);
+  EXPECT_EQ(fit_table_plane(sparse).inliers, 0);
+  cv::Mat line(240, 320, CV_32F, cv::Scalar(0));
+  line.row(0).setTo(900);
+  EXPECT_EQ(fit_table_plane(line).inliers, 0);
+  EXPECT_THROW(fit_table_plane(cv::Mat(4, 4, CV_16U, cv::Scalar(800))), std::invalid_argument);
+}
+
+TEST(Preprocess, TableModeMapsHeightAboveThePlane) {
+  PreprocessOptions options;
+  options.depth_mode = DepthMode::kTable;
+  options.table_max_height_mm = 120.f;
+  const cv::Mat depth = tilted_table_scene({100, 60, 140, 110}, 60.f);
+  const cv::Mat out = normalize_depth(depth, options);
+  // The block is 60 mm high everywhere (127.5 of 255), though the table under it spans 55 mm of depth; the table
+  // is 0 up to its noise; the missing strip is 0.
+  EXPECT_NEAR(cv::mean(out(cv::Rect(110, 70, 120, 90)))[0], 127.5, 1.5);
+  EXPECT_NEAR(out.at<float>(65, 105), 127.5f, 8.f);
+  EXPECT_NEAR(out.at<float>(165, 235), 127.5f, 8.f);
+  EXPECT_LT(cv::mean(out(cv::Rect(10, 180, 300, 50)))[0], 2.0);
+  EXPECT_EQ(cv::countNonZero(out(cv::Rect(0, 0, 6, 240))), 0);
+  // Taller than the range clamps to 255; nothing valid at all is all 0.
+  EXPECT_FLOAT_EQ(normalize_depth(tilted_table_scene({100, 60, 140, 110}, 200.f), options).at<float>(100, 150),
+                  255.f);
+  EXPECT_EQ(cv::countNonZero(normalize_depth(cv::Mat(240, 320, CV_16U, cv::Scalar(0)), options)), 0);
+  options.table_max_height_mm = 0.f;
+  EXPECT_THROW(normalize_depth(depth, options), std::invalid_argument);
+  EXPECT_EQ(parse_depth_mode("table"), DepthMode::kTable);
+  EXPECT_EQ(depth_mode_name(DepthMode::kTable), "table");
+  EXPECT_THROW(parse_depth_mode("height"), std::invalid_argument);
+}
+
 TEST(Preprocess, BlueIsReplacedByDepthAndMeansAreSubtracted) {
   cv::Mat bgr(1, 2, CV_8UC3);
   bgr.at<cv::Vec3b>(0, 0) = {10, 20, 30};

@@ -172,6 +172,8 @@ TEST(Experiment, SchemaErrorsNameTheKeyTheFileAndTheLine) {
       {"solver:\n  lr_mult:\n    backbone.conv1: -1\n", "solver.lr_mult.backbone.conv1", "out of range", 4},
       {"checkpoint:\n  keep_last: 0\n", "checkpoint.keep_last", "out of range", 3},
       {"seed: -1\n", "seed", "out of range", 2},
+      {"data:\n  table_max_height_mm: 0\n", "data.table_max_height_mm", "out of range", 3},
+      {"model:\n  test_flip: 2\n", "model.test_flip", "expected", 3},
       // bad choices
       {"model:\n  mask_loss: bce\n", "model.mask_loss", "not one of", 3},
       {"data:\n  split: random\n", "data.split", "not one of", 3},
