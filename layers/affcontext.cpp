@@ -271,17 +271,79 @@ LossTerms AffContext::forward_train(const Tensor& image, float image_scale, cons
   return out;
 }
 
+namespace {
+
+// [1, C, H, W] mirrored left-right.
+Tensor mirror_image(const Tensor& image) {
+  Tensor out(image.shape());
+  const int64_t planes = image.size(0) * image.size(1), h = image.size(2), w = image.size(3);
+  for (int64_t p = 0; p < planes * h; ++p) {
+    const float* src = image.data() + p * w;
+    float* dst = out.data() + p * w;
+    for (int64_t x = 0; x < w; ++x) dst[x] = src[w - 1 - x];
+  }
+  return out;
+}
+
+}  // namespace
+
 AffordanceMaps AffContext::infer(const Tensor& image, float image_scale, int out_h, int out_w,
                                  ForwardProfile* profile) const {
   check_shape(image.dim() == 4 && image.size(0) == 1 && image.size(1) == 3, "AffContext::infer",
               "image must be [1, 3, H, W], got " + shape_str(image.shape()));
   NoGradGuard no_grad;
+  if (profile) *profile = ForwardProfile{};
+  PastedMaps pasted = paste_detections(image, image_scale, out_h, out_w, profile);
+  if (config_.test_flip) {
+    // Test-time flip: the mirrored image's maps, mirrored back, averaged with these; the detections listed are
+    // the unmirrored pass's. A pixel inside only one pass's box stays background (its average cannot win).
+    PastedMaps mirrored = paste_detections(mirror_image(image), image_scale, out_h, out_w, profile);
+    const auto average = [](cv::Mat& into, const cv::Mat& mirrored_map) {
+      cv::Mat back;
+      cv::flip(mirrored_map, back, 1);
+      cv::addWeighted(into, 0.5, back, 0.5, 0.0, into);
+    };
+    average(pasted.background, mirrored.background);
+    for (int a = 0; a < kNumAffordances; ++a) average(pasted.probability[a], mirrored.probability[a]);
+  }
+
+  AffordanceMaps maps;
+  maps.label = cv::Mat::zeros(out_h, out_w, CV_8UC1);
+  maps.probability = std::move(pasted.probability);
+  maps.detections = std::move(pasted.detections);
+  if (maps.detections.empty()) return maps;
+  for (int y = 0; y < out_h; ++y) {
+    const float* bg = pasted.background.ptr<float>(y);
+    uint8_t* label = maps.label.ptr<uint8_t>(y);
+    for (int x = 0; x < out_w; ++x) {
+      float best = bg[x];
+      uint8_t arg = 0;
+      for (int a = 0; a < kNumAffordances; ++a) {
+        const float p = maps.probability[a].ptr<float>(y)[x];
+        if (p > best) {
+          best = p;
+          arg = static_cast<uint8_t>(a + 1);
+        }
+      }
+      label[x] = arg;
+    }
+  }
+  for (Detection& d : maps.detections) {
+    for (int y = std::max(0, static_cast<int>(d.box[1])); y <= std::min(out_h - 1, static_cast<int>(d.box[3])); ++y) {
+      const uint8_t* label = maps.label.ptr<uint8_t>(y);
+      for (int x = std::max(0, static_cast<int>(d.box[0])); x <= std::min(out_w - 1, static_cast<int>(d.box[2])); ++x)
+        if (label[x] > 0) ++d.pixels[label[x] - 1];
+    }
+  }
+  return maps;
+}
+
+AffContext::PastedMaps AffContext::paste_detections(const Tensor& image, float image_scale, int out_h, int out_w,
+                                                    ForwardProfile* profile) const {
   const AffContextConfig& c = config_;
   const int height = static_cast<int>(image.size(2)), width = static_cast<int>(image.size(3));
   Rng unused_rng(0);  // dropout is off at inference, so nothing is drawn
-  if (profile) *profile = ForwardProfile{};
   auto part = [profile](PartCost ForwardProfile::*member) { return profile ? &(profile->*member) : nullptr; };
-
   PartTimer timer(part(&ForwardProfile::backbone));
   Variable features = backbone_->forward(Variable(image));
   timer.restart(part(&ForwardProfile::rpn));
@@ -296,8 +358,8 @@ AffordanceMaps AffContext::infer(const Tensor& image, float image_scale, int out
                                            static_cast<int64_t>(rpn_scores.size())),
                          rpn.deltas.value(), anchors, height, width, image_scale, po);
 
-  AffordanceMaps maps;
-  maps.label = cv::Mat::zeros(out_h, out_w, CV_8UC1);
+  PastedMaps maps;
+  maps.background = cv::Mat(out_h, out_w, CV_32FC1, cv::Scalar(1.0f));
   for (int a = 0; a < kNumAffordances; ++a) maps.probability.push_back(cv::Mat::zeros(out_h, out_w, CV_32FC1));
   if (proposals.boxes.empty()) return maps;
 
@@ -336,7 +398,6 @@ AffordanceMaps AffContext::infer(const Tensor& image, float image_scale, int out
 
   // Paste each detection's 8 probability maps into its box (bilinear), combining detections by max for the
   // affordances and by min for the background, then take the per-pixel argmax.
-  cv::Mat background(out_h, out_w, CV_32FC1, cv::Scalar(1.0f));
   for (size_t d = 0; d < chosen.size(); ++d) {
     Box b = det_boxes[d];
     for (float& v : b) v /= image_scale;
@@ -357,35 +418,12 @@ AffordanceMaps AffContext::infer(const Tensor& image, float image_scale, int out
       cv::resize(channel, resized, cv::Size(bw, bh), 0, 0, cv::INTER_LINEAR);
       const cv::Mat pasted = resized(cv::Rect(0, 0, roi.width, roi.height));
       if (k == 0) {
-        cv::Mat target = background(roi);
+        cv::Mat target = maps.background(roi);
         cv::min(target, pasted, target);
       } else {
         cv::Mat target = maps.probability[k - 1](roi);
         cv::max(target, pasted, target);
       }
-    }
-  }
-  for (int y = 0; y < out_h; ++y) {
-    const float* bg = background.ptr<float>(y);
-    uint8_t* label = maps.label.ptr<uint8_t>(y);
-    for (int x = 0; x < out_w; ++x) {
-      float best = bg[x];
-      uint8_t arg = 0;
-      for (int a = 0; a < kNumAffordances; ++a) {
-        const float p = maps.probability[a].ptr<float>(y)[x];
-        if (p > best) {
-          best = p;
-          arg = static_cast<uint8_t>(a + 1);
-        }
-      }
-      label[x] = arg;
-    }
-  }
-  for (Detection& d : maps.detections) {
-    for (int y = std::max(0, static_cast<int>(d.box[1])); y <= std::min(out_h - 1, static_cast<int>(d.box[3])); ++y) {
-      const uint8_t* label = maps.label.ptr<uint8_t>(y);
-      for (int x = std::max(0, static_cast<int>(d.box[0])); x <= std::min(out_w - 1, static_cast<int>(d.box[2])); ++x)
-        if (label[x] > 0) ++d.pixels[label[x] - 1];
     }
   }
   return maps;

@@ -71,13 +71,24 @@ class AffContext : public Module {
                           ForwardProfile* profile = nullptr) const;
 
   // Detections and affordance maps, pasted into an output of out_h x out_w (the original image: boxes are divided
-  // by image_scale). Runs without recording a graph. A non-null `profile` is reset and filled.
+  // by image_scale). Runs without recording a graph. A non-null `profile` is reset and filled (with both passes'
+  // costs when config().test_flip averages the maps of the image and its mirror image).
   AffordanceMaps infer(const Tensor& image, float image_scale, int out_h, int out_w,
                        ForwardProfile* profile = nullptr) const;
 
   const AffContextConfig& config() const { return config_; }
 
  private:
+  // One inference pass before the argmax: every kept detection's 8 probability maps pasted into its box (max over
+  // detections for the affordances, min for the background; background 1 where no box reaches).
+  struct PastedMaps {
+    cv::Mat background;
+    std::vector<cv::Mat> probability;
+    std::vector<Detection> detections;
+  };
+  PastedMaps paste_detections(const Tensor& image, float image_scale, int out_h, int out_w,
+                              ForwardProfile* profile) const;
+
   AffContextConfig config_;
   std::vector<Box> base_anchors_;
   std::unique_ptr<Vgg16> backbone_;

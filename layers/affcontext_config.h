@@ -83,6 +83,7 @@ struct AffContextConfig {
   double score_threshold = 0.9;
   int keep_top = 1;               // at least this many detections are kept even below the threshold
   int max_detections = 10;
+  bool test_flip = false;         // average the maps of the image and of its mirror image (not in the paper)
 
   // The paper's name of this variant: "Obj-wise", "Obj-wise+attribute", "Obj-wise+attention", "AffContext",
   // "KLdiv", "AffContext_KL-att", "Multi" (or a descriptive combination for other switch settings).
