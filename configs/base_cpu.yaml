@@ -1,13 +1,16 @@
-# CPU-scale AffContext: the paper's network with narrower layers and smaller images, sized to train in minutes on
-# 2 cores. Departures from the paper, all for scale: an eighth of VGG-16's width, 320x240 inputs, a 56x56 mask,
-# backbone stride 8 (the fourth max-pool dropped, so that the objects, ~40-250 px at this size, span several
-# feature cells), GroupNorm after the convs of the backbone and the mask branch, and a higher learning rate with warm-up and clipping because it trains from scratch without
-# ImageNet weights. The variant switches mean the same as in the paper.
+# CPU-scale AffContext: the paper's network with narrower layers and smaller images, sized to train in minutes on 2
+# cores. Departures from the paper (scale, from-scratch training, depth): an eighth of VGG-16's width, 320x240
+# inputs, a 56x56 mask, backbone stride 8 (the fourth max-pool dropped, so that the objects, ~40-250 px at this
+# size, span several feature cells), GroupNorm after the convs of the backbone and the mask branch, a higher
+# learning rate with warm-up and clipping because it trains from scratch without ImageNet weights, and depth as the
+# height above the fitted table plane instead of per-image min-max (README: +0.08 on the novel categories at the
+# same seeds). The variant switches mean the same as in the paper.
 base: base_paper.yaml
 data:
   shorter_side: 240
   max_side: 320
   cache_dir: data/cache         # preprocessed frames are decoded once, then read back from HDF5
+  depth_mode: table             # height above the table plane, 0..160 mm -> 0..255 (base_paper: minmax)
 model:
   backbone_width: 0.125         # 8, 16, 32, 64, 64 channels
   backbone_pools: 3             # stride 8

@@ -7,8 +7,9 @@ data:
   split: category               # category | instance | novel | image
   image_test_fraction: 0.3      # only for split: image
   split_seed: 0                 # only for split: image
-  depth_mode: minmax            # minmax (per image, over valid pixels) | fixed (depth_range_mm)
+  depth_mode: minmax            # minmax (per image, over valid pixels) | fixed (depth_range_mm) | table (height)
   depth_range_mm: [300, 1500]
+  table_max_height_mm: 160      # only for depth_mode: table (height above the fitted table plane, 0..this -> 0..255)
   frame_size: [640, 480]        # width, height of every frame's files (the UMD Kinect frames)
   shorter_side: 600
   max_side: 1000
@@ -69,6 +70,7 @@ model:
   score_threshold: 0.9
   keep_top: 1
   max_detections: 10
+  test_flip: false              # true: average the maps of the image and its mirror image (test-time flip)
 solver:
   lr: 0.001
   momentum: 0.9
