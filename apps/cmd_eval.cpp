@@ -1,5 +1,6 @@
 // affctx eval --run DIR | --weights W.h5 --config C.yaml [--side test|train] [--limit N]
 #include <chrono>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
@@ -83,7 +84,7 @@ void run_eval(const EvalArgs& args) {
     const bool overlay = report_options.overlay_every > 0 && i % report_options.overlay_every == 0;
     const cv::Mat bgr = overlay ? cv::imread(datasets::frame_paths(data.root(), data.frame(i).tool, data.frame(i).frame).rgb, cv::IMREAD_COLOR) : cv::Mat();
     report.add_image(std::move(scored), bgr);
-    progress.update(static_cast<int64_t>(i + 1), {}, 0.0, seconds);
+    progress.update(static_cast<int64_t>(i + 1), {}, std::nan(""), seconds);  // no learning rate to show
   }
   progress.finish();
   const nlohmann::json scores =

@@ -76,7 +76,7 @@ std::string Progress::status_line(int64_t iteration, double lr) const {
     line << " ETA " << format_duration(seconds_per_iteration *
                                        static_cast<double>(options_.total_iterations - iteration));
   }
-  line << " lr " << format_number(lr);
+  if (!std::isnan(lr)) line << " lr " << format_number(lr);
   for (const auto& [name, values] : terms_) line << " " << name << " " << format_number(mean(values));
   return line.str();
 }

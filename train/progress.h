@@ -29,7 +29,8 @@ class Progress {
  public:
   Progress(std::ostream& out, ProgressOptions options);
 
-  // Reports that `iteration` (1-based count of finished iterations) took `seconds` and gave these loss terms.
+  // Reports that `iteration` (1-based count of finished iterations) took `seconds` and gave these loss terms;
+  // a NaN `lr` (work that is not training, such as evaluation) leaves the learning rate out of the line.
   void update(int64_t iteration, const std::vector<std::pair<std::string, double>>& losses, double lr,
               double seconds);
   // Prints a line of its own (a checkpoint saved, a warning) without leaving a half-drawn bar behind it.

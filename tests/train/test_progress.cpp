@@ -38,6 +38,13 @@ TEST(Progress, PlainStylePrintsOneLineEveryNIterations) {
   EXPECT_NE(text.find("it 10/25 4 img/s ETA 00:08 lr 0.001 mask 8 total 16"), std::string::npos) << text;
   EXPECT_DOUBLE_EQ(progress.running_mean("mask"), 23.0);
   EXPECT_TRUE(std::isnan(progress.running_mean("nope")));
+  // Evaluation has no learning rate: a NaN one is left out of the line.
+  std::ostringstream eval_out;
+  options.iterations_per_epoch = 0;
+  Progress eval_progress(eval_out, options);
+  for (int i = 1; i <= 10; ++i) eval_progress.update(i, {}, std::nan(""), 0.5);
+  EXPECT_NE(eval_out.str().find("it 10/25 4 img/s ETA 00:08\n"), std::string::npos) << eval_out.str();
+  EXPECT_EQ(eval_out.str().find("lr"), std::string::npos) << eval_out.str();
 }
 
 TEST(Progress, BarStyleRedrawsOneLine) {
