@@ -68,8 +68,7 @@ TablePlane fit_table_plane(const cv::Mat& depth_mm) {
     }
     cv::Vec3d solution;
     if (used < kMinSamples || !cv::solve(ata, atz, solution, cv::DECOMP_CHOLESKY)) {
-      if (!fitted) plane.c = plane.c + centre;  // flat at the median depth
-      plane.inliers = 0;
+      plane.inliers = 0;  // too few samples left in the band, or all of them on one line
       return plane;
     }
     plane.a = solution[0];

@@ -397,7 +397,7 @@ AffContext::PastedMaps AffContext::paste_detections(const Tensor& image, float i
   const int m = static_cast<int>(probs.size(2));
 
   // Paste each detection's 8 probability maps into its box (bilinear), combining detections by max for the
-  // affordances and by min for the background, then take the per-pixel argmax.
+  // affordances and by min for the background (infer() takes the per-pixel argmax).
   for (size_t d = 0; d < chosen.size(); ++d) {
     Box b = det_boxes[d];
     for (float& v : b) v /= image_scale;
