@@ -3,7 +3,7 @@
 # inputs, a 56x56 mask, backbone stride 8 (the fourth max-pool dropped, so that the objects, ~40-250 px at this
 # size, span several feature cells), GroupNorm after the convs of the backbone and the mask branch, a higher
 # learning rate with warm-up and clipping because it trains from scratch without ImageNet weights, and depth as the
-# height above the fitted table plane instead of per-image min-max (README: +0.08 on the novel categories at the
+# height above the fitted table plane instead of per-image min-max (README: +0.07 on the novel categories at the
 # same seeds). The variant switches mean the same as in the paper.
 base: base_paper.yaml
 data:
