@@ -80,12 +80,13 @@ TablePlane fit_table_plane(const cv::Mat& depth_mm) {
   return plane;
 }
 
-cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options) {
+cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options, bool* table_found) {
   if (depth.type() != CV_16U && depth.type() != CV_32F)
     throw std::invalid_argument("normalize_depth: depth must be CV_16U or CV_32F");
   cv::Mat mm;
   depth.convertTo(mm, CV_32F);
   const auto valid = valid_depth;
+  if (table_found) *table_found = true;
   if (options.depth_mode == DepthMode::kTable) {
     if (!(options.table_max_height_mm > 0.f))
       throw std::invalid_argument("normalize_depth: the table height range must be > 0 mm (got " +
@@ -93,7 +94,10 @@ cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options) 
     const TablePlane plane = fit_table_plane(mm);
     const float per_mm = 255.f / options.table_max_height_mm;
     cv::Mat out(mm.size(), CV_32F, cv::Scalar(0));
-    if (plane.inliers == 0) return out;
+    if (plane.inliers == 0) {
+      if (table_found) *table_found = false;
+      return out;
+    }
     for (int r = 0; r < mm.rows; ++r) {
       const float* in_row = mm.ptr<float>(r);
       float* out_row = out.ptr<float>(r);
@@ -136,10 +140,11 @@ cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options) 
   return out;
 }
 
-cv::Mat make_rgbd_input(const cv::Mat& bgr, const cv::Mat& depth, const PreprocessOptions& options) {
+cv::Mat make_rgbd_input(const cv::Mat& bgr, const cv::Mat& depth, const PreprocessOptions& options,
+                        bool* table_found) {
   if (bgr.type() != CV_8UC3) throw std::invalid_argument("make_rgbd_input: colour must be CV_8UC3");
   if (bgr.size() != depth.size()) throw std::invalid_argument("make_rgbd_input: colour and depth sizes differ");
-  const cv::Mat depth_255 = normalize_depth(depth, options);
+  const cv::Mat depth_255 = normalize_depth(depth, options, table_found);
   cv::Mat out(bgr.size(), CV_32FC3);
   for (int r = 0; r < bgr.rows; ++r) {
     const cv::Vec3b* in_row = bgr.ptr<cv::Vec3b>(r);

@@ -57,10 +57,12 @@ constexpr float kRedMean = 122.77f;
 // 0). In table mode a pixel's value is its height above fit_table_plane() scaled by 255 / table_max_height_mm and
 // clamped (below the table: 0); a frame whose plane cannot be fitted maps to all 0, as if no depth were valid.
 // Throws std::invalid_argument on another type, a fixed range that is empty or a table height that is not > 0.
-cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options);
+// A non-null `table_found` is set to whether table mode found its plane (always true in the other modes).
+cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options, bool* table_found = nullptr);
 
 // bgr: CV_8UC3 HxW, depth as above -> CV_32FC3 HxW with channels (depth - 144, G - 115.95, R - 122.77).
-cv::Mat make_rgbd_input(const cv::Mat& bgr, const cv::Mat& depth, const PreprocessOptions& options);
+cv::Mat make_rgbd_input(const cv::Mat& bgr, const cv::Mat& depth, const PreprocessOptions& options,
+                        bool* table_found = nullptr);
 
 // The factor that maps a width x height image to the configured size (shorter side, capped longer side).
 float resize_scale(int width, int height, const PreprocessOptions& options);

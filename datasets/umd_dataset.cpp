@@ -54,7 +54,12 @@ UmdSample UmdDataset::preprocess_frame(size_t i) const {
 
   sample.scale = resize_scale(raw.bgr.cols, raw.bgr.rows, options_.preprocess);
   const cv::Size size = scaled_size(raw.bgr.cols, raw.bgr.rows, sample.scale);
-  sample.image = image_to_tensor(resize_image(make_rgbd_input(raw.bgr, raw.depth, options_.preprocess), size));
+  bool table_found = true;
+  sample.image =
+      image_to_tensor(resize_image(make_rgbd_input(raw.bgr, raw.depth, options_.preprocess, &table_found), size));
+  if (!table_found)
+    std::cerr << "affctx: warning: " << paths.depth << ": no table plane found in the depth (too few valid pixels, "
+              << "or all on one line); its depth channel is 0\n";
   sample.label = resize_labels(raw.label, size);
   for (const cv::Mat& rank : raw.ranks) sample.ranks.push_back(resize_labels(rank, size));
   // The box comes from the full-resolution label, scaled: exact, where the nearest-neighbour map is not.

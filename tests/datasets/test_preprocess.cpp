@@ -83,7 +83,14 @@ TEST(Preprocess, TableModeMapsHeightAboveThePlane) {
   // Taller than the range clamps to 255; nothing valid at all is all 0.
   EXPECT_FLOAT_EQ(normalize_depth(tilted_table_scene({100, 60, 140, 110}, 200.f), options).at<float>(100, 150),
                   255.f);
-  EXPECT_EQ(cv::countNonZero(normalize_depth(cv::Mat(240, 320, CV_16U, cv::Scalar(0)), options)), 0);
+  bool found = false;
+  normalize_depth(depth, options, &found);
+  EXPECT_TRUE(found);
+  EXPECT_EQ(cv::countNonZero(normalize_depth(cv::Mat(240, 320, CV_16U, cv::Scalar(0)), options, &found)), 0);
+  EXPECT_FALSE(found);  // the dataset warns, naming the file
+  found = false;
+  normalize_depth(depth, PreprocessOptions{}, &found);
+  EXPECT_TRUE(found);  // min-max has no plane to miss
   options.table_max_height_mm = 0.f;
   EXPECT_THROW(normalize_depth(depth, options), std::invalid_argument);
   EXPECT_EQ(parse_depth_mode("table"), DepthMode::kTable);
