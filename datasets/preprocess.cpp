@@ -46,21 +46,26 @@ TablePlane fit_table_plane(const cv::Mat& depth_mm) {
   if (static_cast<int>(samples.size()) < kMinSamples) return plane;
   // Normal equations in double about the image centre (well conditioned): [x - cx, y - cy, 1] . [a b c'] = z.
   const double cx = depth_mm.cols / 2.0, cy = depth_mm.rows / 2.0;
+  // The first fit takes every sample; each refit only those within `band` of the median residual of the plane
+  // before it. The band is centred on the median: the table is most of the frame, so the median sits on it even
+  // while the plane is still pulled towards the object.
+  constexpr double kEverySample = std::numeric_limits<double>::infinity();
   std::vector<float> residual(samples.size()), sorted;
-  bool fitted = false;
-  for (const double band : {0.0, 30.0, 15.0, 8.0, 8.0}) {
-    // The band is centred on the median residual: the table is most of the frame, so the median sits on it
-    // even while the plane is still pulled towards the object.
-    for (size_t i = 0; i < samples.size(); ++i)
-      residual[i] = static_cast<float>(samples[i][2] - (plane.a * samples[i][0] + plane.b * samples[i][1] + plane.c));
-    sorted = residual;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    const double centre = sorted[sorted.size() / 2];
+  for (const double band : {kEverySample, 30.0, 15.0, 8.0, 8.0}) {
+    double centre = 0;
+    if (band != kEverySample) {
+      for (size_t i = 0; i < samples.size(); ++i)
+        residual[i] =
+            static_cast<float>(samples[i][2] - (plane.a * samples[i][0] + plane.b * samples[i][1] + plane.c));
+      sorted = residual;
+      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+      centre = sorted[sorted.size() / 2];
+    }
     cv::Matx33d ata = cv::Matx33d::zeros();
     cv::Vec3d atz(0, 0, 0);
     int used = 0;
     for (size_t i = 0; i < samples.size(); ++i) {
-      if (fitted && std::abs(residual[i] - centre) > band) continue;
+      if (band != kEverySample && std::abs(residual[i] - centre) > band) continue;
       const cv::Vec3d v(samples[i][0] - cx, samples[i][1] - cy, 1.0);
       ata += v * v.t();
       atz += v * static_cast<double>(samples[i][2]);
@@ -75,7 +80,6 @@ TablePlane fit_table_plane(const cv::Mat& depth_mm) {
     plane.b = solution[1];
     plane.c = solution[2] - solution[0] * cx - solution[1] * cy;
     plane.inliers = used;
-    fitted = true;
   }
   return plane;
 }
@@ -85,7 +89,6 @@ cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options, 
     throw std::invalid_argument("normalize_depth: depth must be CV_16U or CV_32F");
   cv::Mat mm;
   depth.convertTo(mm, CV_32F);
-  const auto valid = valid_depth;
   if (table_found) *table_found = true;
   if (options.depth_mode == DepthMode::kTable) {
     if (!(options.table_max_height_mm > 0.f))
@@ -102,7 +105,7 @@ cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options, 
       const float* in_row = mm.ptr<float>(r);
       float* out_row = out.ptr<float>(r);
       for (int c = 0; c < mm.cols; ++c) {
-        if (!valid(in_row[c])) continue;
+        if (!valid_depth(in_row[c])) continue;
         const double height = plane.a * c + plane.b * r + plane.c - in_row[c];
         out_row[c] = std::clamp(static_cast<float>(height) * per_mm, 0.f, 255.f);
       }
@@ -117,7 +120,7 @@ cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options, 
     for (int r = 0; r < mm.rows; ++r) {
       const float* row = mm.ptr<float>(r);
       for (int c = 0; c < mm.cols; ++c) {
-        if (valid(row[c])) {
+        if (valid_depth(row[c])) {
           lo = std::min(lo, row[c]);
           hi = std::max(hi, row[c]);
         }
@@ -134,7 +137,7 @@ cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options, 
     float* out_row = out.ptr<float>(r);
     for (int c = 0; c < mm.cols; ++c) {
       const float d = in_row[c];
-      out_row[c] = !valid(d) || !(range > 0.f) ? 0.f : std::clamp((d - lo) / range * 255.f, 0.f, 255.f);
+      out_row[c] = !valid_depth(d) || !(range > 0.f) ? 0.f : std::clamp((d - lo) / range * 255.f, 0.f, 255.f);
     }
   }
   return out;

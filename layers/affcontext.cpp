@@ -273,14 +273,14 @@ LossTerms AffContext::forward_train(const Tensor& image, float image_scale, cons
 
 namespace {
 
-// [1, C, H, W] mirrored left-right.
+// [1, C, H, W] mirrored left-right, one plane at a time (views of the tensors' storage).
 Tensor mirror_image(const Tensor& image) {
   Tensor out(image.shape());
-  const int64_t planes = image.size(0) * image.size(1), h = image.size(2), w = image.size(3);
-  for (int64_t p = 0; p < planes * h; ++p) {
-    const float* src = image.data() + p * w;
-    float* dst = out.data() + p * w;
-    for (int64_t x = 0; x < w; ++x) dst[x] = src[w - 1 - x];
+  const int h = static_cast<int>(image.size(2)), w = static_cast<int>(image.size(3));
+  for (int64_t p = 0; p < image.size(0) * image.size(1); ++p) {
+    const cv::Mat src(h, w, CV_32F, const_cast<float*>(image.data()) + p * h * w);
+    cv::Mat dst(h, w, CV_32F, out.data() + p * h * w);
+    cv::flip(src, dst, 1);
   }
   return out;
 }
