@@ -70,11 +70,13 @@ endfunction()
 
 affctx_library(affctx_autograd autograd Eigen3::Eigen OpenMP::OpenMP_CXX)
 affctx_library(affctx_layers layers affctx_autograd ${OpenCV_LIBS})
-affctx_library(affctx_datasets datasets affctx_layers ${OpenCV_LIBS} PkgConfig::MATIO
-               HDF5::HDF5 Threads::Threads)
+# sim/: the 3D synthetic world (tools, scene, ray-cast Kinect), used by datasets/ (the generator) and arm/.
+affctx_library(affctx_sim sim affctx_autograd Eigen3::Eigen ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+affctx_library(affctx_datasets datasets affctx_layers affctx_sim ${OpenCV_LIBS} PkgConfig::MATIO
+               HDF5::HDF5 Threads::Threads nlohmann_json::nlohmann_json)
 affctx_library(affctx_train train affctx_layers affctx_datasets yaml-cpp ${OpenCV_LIBS} HDF5::HDF5)
 affctx_library(affctx_eval eval affctx_layers affctx_datasets ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
-affctx_library(affctx_arm arm affctx_layers Ceres::ceres)
+affctx_library(affctx_arm arm affctx_layers affctx_sim Ceres::ceres)
 
 # The paper's published numbers travel with the binary: copied next to it and installed with it.
 set(AFFCTX_DATA_DIR "${CMAKE_INSTALL_PREFIX}/share/affctx")

@@ -11,6 +11,8 @@
 #include "datasets/atomic_file.h"
 #include "datasets/contact_sheet.h"
 #include "datasets/provenance.h"
+#include "datasets/synth_3d.h"
+#include "datasets/synth_seed.h"
 #include "datasets/umd_format.h"
 
 namespace affctx::datasets {
@@ -21,17 +23,6 @@ namespace fs = std::filesystem;
 constexpr float kPi = 3.14159265358979f;
 constexpr float kMmPerDesignPixel = 1.36f;  // a 57 degree field of view, 640 px wide, at about 0.8 m
 
-uint64_t splitmix(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-uint64_t mix(uint64_t seed, const std::string& text, uint64_t extra) {
-  uint64_t h = splitmix(seed);
-  for (unsigned char c : text) h = splitmix(h ^ c);
-  return splitmix(h ^ extra);
-}
 
 // The working images of one render, kept per thread: allocating them afresh for every frame made page faults
 // the largest cost of generating a dataset (perf: about a fifth of the time).
@@ -79,16 +70,24 @@ Scene make_scene(Rng& rng) {
 
 }  // namespace
 
+SynthStyle parse_synth_style(const std::string& text) {
+  if (text == "3d") return SynthStyle::k3d;
+  if (text == "flat") return SynthStyle::kFlat;
+  throw std::invalid_argument("unknown synthetic style '" + text + "' (expected 3d or flat)");
+}
+
+const char* synth_style_name(SynthStyle style) { return style == SynthStyle::kFlat ? "flat" : "3d"; }
+
 Tool synth_tool(const std::string& category, int instance, uint64_t seed) {
-  Rng rng(mix(seed, category, static_cast<uint64_t>(instance)));
+  Rng rng(mix_seed(seed, category, static_cast<uint64_t>(instance)));
   return build_tool(category, rng);
 }
 
 RawFrame render_frame(const Tool& tool, const std::string& tool_name, int frame, int frames_per_tool, uint64_t seed,
                       int width, int height) {
-  Rng scene_rng(mix(seed ^ 0x5CE7Eull, tool_name, 0));
+  Rng scene_rng(mix_seed(seed ^ 0x5CE7Eull, tool_name, 0));
   const Scene scene = make_scene(scene_rng);
-  Rng rng(mix(seed, tool_name, static_cast<uint64_t>(frame)));
+  Rng rng(mix_seed(seed, tool_name, static_cast<uint64_t>(frame)));
   cv::RNG pixel_rng(rng.next());
 
   // Design pixels (a 640x480 frame) to this frame's pixels.
@@ -271,14 +270,23 @@ SynthReport synthesize_dataset(const SynthOptions& options) {
 
   struct ToolJob {
     std::string name, category;
-    Tool tool;
+    int instance;
+    Tool tool;         // the flat style's
+    sim::Scene scene;  // the 3D style's
   };
+  const bool flat = options.style == SynthStyle::kFlat;
   std::vector<ToolJob> tools;
-  for (const auto& category : umd_categories()) {
-    for (int instance = 1; instance <= options.tools_per_category; ++instance) {
-      const std::string name = ToolName{category.name, instance}.str();
-      tools.push_back({name, category.name, synth_tool(category.name, instance, options.seed)});
-    }
+  for (const auto& category : umd_categories())
+    for (int instance = 1; instance <= options.tools_per_category; ++instance)
+      tools.push_back({ToolName{category.name, instance}.str(), category.name, instance, {}, {}});
+  // Building a 3D tool settles it on its support (a local search) and integrates its mass: worth a thread each.
+#pragma omp parallel for schedule(dynamic, 1)
+  for (size_t t = 0; t < tools.size(); ++t) {
+    ToolJob& job = tools[t];
+    if (flat)
+      job.tool = synth_tool(job.category, job.instance, options.seed);
+    else
+      job.scene = synth_scene(job.category, job.instance, options.seed, options.scene, options.width, options.height);
   }
   const int n_tools = static_cast<int>(tools.size());
   const int n_frames = n_tools * options.frames_per_tool;
@@ -292,9 +300,14 @@ SynthReport synthesize_dataset(const SynthOptions& options) {
   for (int job = 0; job < n_frames; ++job) {
     const int t = job / options.frames_per_tool, frame = job % options.frames_per_tool + 1;
     try {
-      RawFrame raw = render_frame(tools[t].tool, tools[t].name, frame, options.frames_per_tool, options.seed,
-                                  options.width, options.height);
-      write_raw_frame(frame_paths(root.string(), tools[t].name, frame), raw, options.mat_version);
+      const FramePaths paths = frame_paths(root.string(), tools[t].name, frame);
+      std::string json;
+      RawFrame raw = flat ? render_frame(tools[t].tool, tools[t].name, frame, options.frames_per_tool, options.seed,
+                                         options.width, options.height)
+                          : render_scene_frame(tools[t].scene, frame, options.frames_per_tool, options.seed,
+                                               options.scene_json ? &json : nullptr);
+      write_raw_frame(paths, raw, options.mat_version);
+      if (!json.empty()) write_file_atomically(scene_json_path(paths), json);
       if (frame == 1) sheet[t] = {tools[t].name, raw.bgr, raw.label};
     } catch (const std::exception& e) {
 #pragma omp critical(synth_error)
@@ -323,7 +336,8 @@ SynthReport synthesize_dataset(const SynthOptions& options) {
   write_text(kInstanceSplitFile, instance_split.str());
   write_text(kNovelSplitFile, novel_split.str());
   write_text(kCategoriesFile, categories.str());
-  write_synthetic_marker(root.string(), "tools per category: " + std::to_string(options.tools_per_category) +
+  write_synthetic_marker(root.string(), std::string("style: ") + synth_style_name(options.style) +
+                                            ", tools per category: " + std::to_string(options.tools_per_category) +
                                             ", frames per tool: " + std::to_string(options.frames_per_tool) +
                                             ", seed: " + std::to_string(options.seed) + ", size: " +
                                             std::to_string(options.width) + "x" + std::to_string(options.height));

@@ -1,6 +1,10 @@
-// The synthetic UMD dataset: scenes of one tool on a textured, tilted table, seen by a Kinect-like RGB-D camera,
-// written in exactly the real dataset's layout (tools/<tool>_<NN>/..., split files, tool_categories.txt), so
-// the loader cannot tell it from the real one. Each tool turns on a rotating table over its frames.
+// The synthetic UMD dataset, written in exactly the real dataset's layout (tools/<tool>_<NN>/..., split files,
+// tool_categories.txt), so the loader cannot tell it from the real one. Each tool turns on a turntable over its
+// frames. Two styles:
+//   3d (default)  tools in 3D on a turntable in a UMD-like room, seen obliquely by a ray-cast Kinect, metric depth,
+//                 randomised appearance, and a <stem>_scene.json of ground truth per frame (datasets/synth_3d.h);
+//   flat          the first generator: flat parts drawn from straight above on a table filling the frame (kept
+//                 to measure how a model trained on one world does on the other).
 // Deterministic: every frame is rendered from its own seed, so the bytes do not depend on the thread count.
 #pragma once
 
@@ -9,8 +13,13 @@
 
 #include "datasets/frame_io.h"
 #include "datasets/synth_parts.h"
+#include "sim/scene.h"
 
 namespace affctx::datasets {
+
+enum class SynthStyle { k3d, kFlat };
+SynthStyle parse_synth_style(const std::string& text);  // "3d" | "flat"; throws std::invalid_argument
+const char* synth_style_name(SynthStyle style);
 
 struct SynthOptions {
   std::string out;  // the dataset root to write (tools/ and the text files go directly under it)
@@ -21,6 +30,9 @@ struct SynthOptions {
   MatVersion mat_version = MatVersion::kV5;
   bool force = false;          // replace an existing tools/ folder under `out` (otherwise that is an error)
   bool contact_sheet = true;   // write <out>/contact_sheet.png
+  SynthStyle style = SynthStyle::k3d;
+  sim::SceneOptions scene;     // the 3D style's randomisation (sim/scene.h has the defaults)
+  bool scene_json = true;      // the 3D style: write <stem>_scene.json beside each frame
 };
 
 struct SynthReport {
@@ -33,7 +45,7 @@ struct SynthReport {
 // holds tools/ and force is not set.
 SynthReport synthesize_dataset(const SynthOptions& options);
 
-// The tool of category/instance for a dataset seed (what synthesize_dataset renders).
+// The flat style: the tool of category/instance for a dataset seed (what synthesize_dataset renders).
 Tool synth_tool(const std::string& category, int instance, uint64_t seed);
 // Frame `frame` (1-based, of frames_per_tool) of that tool at width x height.
 RawFrame render_frame(const Tool& tool, const std::string& tool_name, int frame, int frames_per_tool, uint64_t seed,

@@ -1,0 +1,580 @@
+#include "sim/tool_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace affctx::sim {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+using namespace labels;
+
+constexpr double kSteel = 7800, kPlastic = 1150, kWood = 700, kCeramic = 2400, kRubber = 1100;
+
+// Ranks of a part: its own affordance first, then plausible secondary uses, as label_rank.mat records them (the
+// same table as the flat generator's).
+std::array<uint8_t, 7> ranks_of(int primary, std::initializer_list<std::pair<int, int>> secondary) {
+  std::array<uint8_t, 7> ranks{};
+  ranks[primary - 1] = 1;
+  for (const auto& [affordance, rank] : secondary) ranks[affordance - 1] = static_cast<uint8_t>(rank);
+  return ranks;
+}
+
+double u(Rng& rng, double lo, double hi) { return rng.uniform(lo, hi); }
+
+Vec3 srgb(double r, double g, double b) {  // 0..255 sRGB -> linear
+  const auto lin = [](double c) { return std::pow(c / 255.0, 2.2); };
+  return {lin(r), lin(g), lin(b)};
+}
+Vec3 jitter(Rng& rng, const Vec3& c, double amount) {
+  Vec3 out;
+  for (int k = 0; k < 3; ++k) out[k] = std::clamp(c[k] * (1 + u(rng, -amount, amount)), 0.005, 0.95);
+  return out;
+}
+
+Material plastic(Rng& rng) {
+  static const Vec3 palette[] = {srgb(25, 25, 28),   srgb(190, 35, 35),  srgb(35, 70, 170),  srgb(40, 140, 60),
+                                 srgb(230, 190, 40), srgb(240, 240, 235), srgb(230, 110, 30), srgb(110, 60, 130),
+                                 srgb(60, 60, 65),   srgb(20, 120, 150)};
+  Material m;
+  m.albedo = jitter(rng, palette[rng.next() % 10], 0.15);
+  m.specular = u(rng, 0.05, 0.3);
+  m.shininess = u(rng, 10, 60);
+  m.texture = rng.bernoulli(0.3) ? Texture::kNoise : Texture::kPlain;
+  m.texture_strength = u(rng, 0.03, 0.12);
+  m.texture_scale = u(rng, 0.002, 0.01);
+  m.density = kPlastic;
+  return m;
+}
+Material wood(Rng& rng) {
+  Material m;
+  m.albedo = jitter(rng, srgb(170, 120, 70), 0.3);
+  m.specular = u(rng, 0.02, 0.1);
+  m.shininess = 10;
+  m.texture = Texture::kWoodGrain;
+  m.texture_strength = u(rng, 0.15, 0.35);
+  m.texture_scale = u(rng, 0.003, 0.008);
+  m.density = kWood;
+  return m;
+}
+Material handle_material(Rng& rng) {
+  if (rng.bernoulli(0.3)) return wood(rng);
+  Material m = plastic(rng);
+  if (rng.bernoulli(0.2)) m.density = kRubber;
+  return m;
+}
+Material metal(Rng& rng) {
+  Material m;
+  const double grey = u(rng, 0.25, 0.6);
+  m.albedo = jitter(rng, Vec3(grey, grey, grey * u(rng, 0.95, 1.05)), 0.05);
+  m.specular = u(rng, 0.4, 0.9);
+  m.shininess = u(rng, 30, 150);
+  m.texture = Texture::kBrushed;
+  m.texture_strength = u(rng, 0.03, 0.1);
+  m.texture_scale = 0.001;
+  m.density = kSteel;
+  return m;
+}
+Material dark_metal(Rng& rng) {
+  Material m = metal(rng);
+  m.albedo *= u(rng, 0.3, 0.6);
+  m.specular *= 0.6;
+  return m;
+}
+Material ceramic(Rng& rng) {
+  static const Vec3 palette[] = {srgb(235, 235, 230), srgb(200, 40, 40),  srgb(40, 80, 180),  srgb(230, 200, 60),
+                                 srgb(60, 150, 80),   srgb(30, 30, 35),   srgb(240, 150, 60), srgb(150, 200, 230),
+                                 srgb(180, 120, 180), srgb(120, 80, 50)};
+  Material m;
+  m.albedo = jitter(rng, palette[rng.next() % 10], 0.12);
+  m.specular = u(rng, 0.2, 0.6);
+  m.shininess = u(rng, 40, 120);
+  m.texture = rng.bernoulli(0.25) ? Texture::kStripes : Texture::kPlain;
+  m.texture_colour = jitter(rng, palette[rng.next() % 10], 0.1);
+  m.texture_strength = 1;
+  m.texture_scale = u(rng, 0.008, 0.02);
+  m.density = kCeramic;
+  return m;
+}
+// Kitchen and garden tools are steel or plastic about as often.
+Material utensil(Rng& rng) { return rng.bernoulli(0.6) ? metal(rng) : plastic(rng); }
+
+Pose at(const Vec3& t, const Eigen::Matrix3d& r = Eigen::Matrix3d::Identity()) {
+  Pose p = Pose::Identity();
+  p.linear() = r;
+  p.translation() = t;
+  return p;
+}
+Eigen::Matrix3d rot_x(double a) { return Eigen::AngleAxisd(a, Vec3::UnitX()).toRotationMatrix(); }
+Eigen::Matrix3d rot_z(double a) { return Eigen::AngleAxisd(a, Vec3::UnitZ()).toRotationMatrix(); }
+
+ToolPart part(std::string name, Shape shape, Pose pose, int affordance, std::array<uint8_t, 7> ranks,
+              Material material) {
+  ToolPart p;
+  p.name = std::move(name);
+  p.shape = std::move(shape);
+  p.pose = pose;
+  p.affordance = affordance;
+  p.ranks = ranks;
+  p.material = material;
+  return p;
+}
+
+const std::array<uint8_t, 7> kHandleRanks = ranks_of(kGrasp, {{kWrapGrasp, 2}});
+const std::array<uint8_t, 7> kLoopRanks = ranks_of(kGrasp, {{kWrapGrasp, 3}});
+const std::array<uint8_t, 7> kBladeRanks = ranks_of(kCut, {{kSupport, 2}});
+const std::array<uint8_t, 7> kScoopRanks = ranks_of(kScoop, {{kContain, 2}});
+const std::array<uint8_t, 7> kPoundRanks = ranks_of(kPound, {{kSupport, 2}});
+const std::array<uint8_t, 7> kSupportRanks = ranks_of(kSupport, {{kScoop, 2}});
+const std::array<uint8_t, 7> kContainRanks = ranks_of(kContain, {{kScoop, 2}});
+const std::array<uint8_t, 7> kWallRanks = ranks_of(kWrapGrasp, {{kGrasp, 2}});
+const std::array<uint8_t, 7> kRimRanks = ranks_of(kContain, {{kWrapGrasp, 2}});
+
+// A round handle along -x from the origin, slightly tapered, its axis at height z.
+ToolPart round_handle(Rng& rng, double length, double radius, double z, const Material& m) {
+  const double taper = u(rng, 0.8, 1.1);
+  return part("handle", round_cone(Vec3(-length + radius, 0, z), Vec3(-radius * 0.5, 0, z), radius * taper, radius),
+              Pose::Identity(), kGrasp, kHandleRanks, m);
+}
+
+// A flat handle (spoons, spatulas) along -x: a rounded outline of `length`, widening to `width` at its end.
+ToolPart flat_handle(double length, double width, double neck, double thickness, double z, const Material& m) {
+  std::vector<Vec2> outline;
+  const int n = 10;
+  for (int k = 0; k <= n; ++k) {  // the rounded end
+    const double a = kPi / 2 + kPi * k / n;
+    outline.emplace_back(-length + width / 2 + width / 2 * std::cos(a), width / 2 * std::sin(a));
+  }
+  outline.emplace_back(0.0, -neck / 2);
+  outline.emplace_back(0.0, neck / 2);
+  std::reverse(outline.begin(), outline.end());
+  return part("handle", prism(outline, thickness), at(Vec3(0, 0, z)), kGrasp, kHandleRanks, m);
+}
+
+// A knife blade along +x from the origin: a straight spine at +y, the edge curving up to the tip.
+std::vector<Vec2> knife_outline(double length, double width, double tip_rise) {
+  std::vector<Vec2> v = {{0, 0.35 * width}, {0.9 * length, 0.35 * width}};
+  const int n = 8;
+  for (int k = 0; k <= n; ++k) {  // tip to heel along the edge
+    const double t = static_cast<double>(k) / n;
+    const double x = length * (1 - t);
+    const double y = -0.65 * width + (0.35 * width * tip_rise + 0.65 * width) * std::pow(1 - t, 3);
+    v.emplace_back(x, std::min(y, 0.3 * width));
+  }
+  v.emplace_back(0, -0.65 * width);
+  return v;
+}
+
+// A saw blade: from the heel (width w0) to the tip (width w1), teeth along the lower edge.
+std::vector<Vec2> saw_outline(double length, double w0, double w1, double pitch, double depth) {
+  std::vector<Vec2> v = {{0, w0 / 2}, {length, -w0 / 2 + w1}};
+  const int teeth = std::max(4, static_cast<int>(length / pitch));
+  for (int k = teeth; k >= 0; --k) {
+    const double x = length * k / teeth;
+    v.emplace_back(x, -w0 / 2);
+    if (k > 0) v.emplace_back(x - length / teeth * 0.35, -w0 / 2 + depth);
+  }
+  return v;
+}
+
+// An outline with a pointed or rounded front end (shovels, trowels, turners), from x = 0 to length.
+std::vector<Vec2> leaf_outline(double length, double width, double neck, double point) {
+  std::vector<Vec2> v;
+  const int n = 12;
+  v.emplace_back(0, -neck / 2);
+  for (int k = 0; k <= n; ++k) {  // right side, then around the front
+    const double t = static_cast<double>(k) / n;
+    const double x = length * (0.15 + 0.85 * t);
+    const double half = width / 2 * (t < 0.6 ? std::sqrt(std::min(1.0, 0.25 + t / 0.6 * 0.75))
+                                             : 1 - point * std::pow((t - 0.6) / 0.4, 2));
+    v.emplace_back(x, -std::max(half, 0.003));
+  }
+  for (int k = n; k >= 0; --k) {
+    const Vec2 mirror(v[k + 1].x(), -v[k + 1].y());
+    v.push_back(mirror);
+  }
+  v.emplace_back(0, neck / 2);
+  return v;
+}
+
+std::vector<Vec2> rect_outline(double x0, double x1, double half_width) {
+  return {{x0, -half_width}, {x1, -half_width}, {x1, half_width}, {x0, half_width}};
+}
+
+void build_knife(ToolModel& t, Rng& rng) {
+  const double r = u(rng, 0.008, 0.012);
+  t.parts.push_back(round_handle(rng, u(rng, 0.09, 0.13), r, r, handle_material(rng)));
+  const double length = u(rng, 0.10, 0.20), width = u(rng, 0.018, 0.040);
+  t.parts.push_back(part("blade", prism(knife_outline(length, width, u(rng, 0.0, 0.8)), u(rng, 0.0015, 0.0025)),
+                         at(Vec3(0, 0, r)), kCut, kBladeRanks, metal(rng)));
+}
+
+void build_saw(ToolModel& t, Rng& rng) {
+  const double thickness = u(rng, 0.018, 0.026);
+  const Material grip = plastic(rng);
+  if (rng.bernoulli(0.5)) {  // a closed pistol grip with a hole for the fingers
+    const double l = u(rng, 0.10, 0.13), h = u(rng, 0.08, 0.10);
+    const std::vector<Vec2> outer = {{-l, -h * 0.45}, {0.01, -h * 0.45}, {0.01, h * 0.5}, {-l * 0.8, h * 0.55},
+                                     {-l, h * 0.3}};
+    const std::vector<Vec2> hole = {{-l * 0.75, -h * 0.2}, {-l * 0.25, -h * 0.2}, {-l * 0.25, h * 0.25},
+                                    {-l * 0.7, h * 0.3}};
+    t.parts.push_back(part("handle", prism(outer, thickness, 0, {hole}), at(Vec3(0, 0, thickness / 2)), kGrasp,
+                           kLoopRanks, grip));
+  } else {
+    const double r = u(rng, 0.012, 0.016);
+    t.parts.push_back(round_handle(rng, u(rng, 0.10, 0.13), r, thickness / 2, grip));
+  }
+  const double length = u(rng, 0.22, 0.34), w0 = u(rng, 0.07, 0.10);
+  const double w1 = w0 * u(rng, 0.4, 0.7);
+  t.parts.push_back(part("blade", prism(saw_outline(length, w0, w1, u(rng, 0.003, 0.005), u(rng, 0.002, 0.003)),
+                                        u(rng, 0.0008, 0.0012)),
+                         at(Vec3(0.005, 0, thickness / 2)), kCut, kBladeRanks, metal(rng)));
+}
+
+// Scissors (loop handles) and shears (long handles): two blades crossing at a pivot at the origin.
+void build_scissors(ToolModel& t, Rng& rng, bool shears) {
+  const double spread = u(rng, 0.05, 0.20);
+  const double blade_length = shears ? u(rng, 0.08, 0.13) : u(rng, 0.06, 0.10);
+  const double blade_width = shears ? u(rng, 0.014, 0.022) : u(rng, 0.010, 0.016);
+  const double thickness = u(rng, 0.0015, 0.0025);
+  const Material steel = metal(rng), grip = plastic(rng);
+  const double lift = shears ? u(rng, 0.010, 0.014) : u(rng, 0.004, 0.006);  // handles are thicker than blades
+  for (int side : {-1, 1}) {
+    const double angle = side * spread / 2;
+    const std::vector<Vec2> blade = {{-0.01, -blade_width / 2}, {blade_length * 0.7, -blade_width * 0.45},
+                                     {blade_length, 0}, {blade_length * 0.6, blade_width / 2},
+                                     {-0.01, blade_width / 2}};
+    t.parts.push_back(part("blade", prism(blade, thickness),
+                           at(Vec3(0, 0, lift + side * thickness / 2), rot_z(angle)), kCut, kBladeRanks, steel));
+    if (shears) {
+      const double r = u(rng, 0.008, 0.012), l = u(rng, 0.10, 0.15);
+      const Vec3 dir(-std::cos(angle * 2), std::sin(angle * 2), 0);
+      t.parts.push_back(part("handle", capsule(Vec3(-0.01, 0, lift) + dir * 0.01, Vec3(0, 0, lift) + dir * l, r),
+                             Pose::Identity(), kGrasp, kHandleRanks, grip));
+    } else {
+      const double major = u(rng, 0.011, 0.017), minor = u(rng, 0.0025, 0.0035);
+      const double reach = u(rng, 0.035, 0.05);
+      const Vec3 centre(-reach, side * (major + minor + 0.002), minor);
+      t.parts.push_back(part("loop", torus_arc(major, minor, kPi), at(centre), kGrasp, kLoopRanks, grip));
+      t.parts.push_back(part("shank", capsule(Vec3(-0.005, 0, minor), centre + Vec3(major * 0.7, -side * major * 0.5, 0),
+                                              minor * 1.1),
+                             Pose::Identity(), kGrasp, kLoopRanks, grip));
+    }
+  }
+}
+
+// Hammer, mallet and tenderizer: a handle along -x and a head across it (y) at the origin.
+void build_pounder(ToolModel& t, Rng& rng, const std::string& category) {
+  double head_r, head_half;
+  Material head_m;
+  Shape head;
+  if (category == "hammer") {
+    head_r = u(rng, 0.011, 0.016);
+    head_half = u(rng, 0.045, 0.065);
+    head_m = dark_metal(rng);
+    head = cylinder(head_r, head_half, 0.002);
+  } else if (category == "mallet") {
+    head_r = u(rng, 0.025, 0.045);
+    head_half = u(rng, 0.045, 0.07);
+    head_m = rng.bernoulli(0.5) ? wood(rng) : plastic(rng);
+    if (head_m.density == kPlastic) head_m.density = kRubber * 1.2;
+    head = cylinder(head_r, head_half, 0.004);
+  } else {  // tenderizer: a square head with textured faces
+    head_r = u(rng, 0.02, 0.03);
+    head_half = u(rng, 0.03, 0.045);
+    head_m = utensil(rng);
+    head = box(Vec3(head_r, head_r, head_half), 0.003);
+  }
+  const double handle_r = category == "mallet" ? u(rng, 0.011, 0.015) : u(rng, 0.010, 0.014);
+  const double handle_length = category == "tenderizer" ? u(rng, 0.14, 0.20) : u(rng, 0.20, 0.30);
+  t.parts.push_back(round_handle(rng, handle_length, handle_r, head_r, handle_material(rng)));
+  t.parts.push_back(part("head", head, at(Vec3(head_r * 0.3, 0, head_r), rot_x(kPi / 2)), kPound, kPoundRanks,
+                         head_m));
+  if (category == "hammer" && rng.bernoulli(0.6)) {  // a claw behind the head, curving down
+    const double claw = u(rng, 0.03, 0.05);
+    t.parts.push_back(part("claw", round_cone(Vec3(head_r * 0.3, -head_half * 0.8, head_r),
+                                              Vec3(head_r * 0.3, -head_half - claw, head_r * 0.5), head_r * 0.8,
+                                              head_r * 0.3),
+                           Pose::Identity(), kPound, kPoundRanks, head_m));
+  }
+}
+
+void build_spoon_like(ToolModel& t, Rng& rng, const std::string& category) {
+  const Material m = utensil(rng);
+  if (category == "spoon") {
+    const double width = u(rng, 0.03, 0.045), depth = u(rng, 0.006, 0.01);
+    const double half = width / 2, r = (half * half + depth * depth) / (2 * depth);
+    const double elongation = u(rng, 1.3, 1.6), wall = u(rng, 0.0012, 0.002);
+    const double rim_z = r * 1 + wall / 2 - (r - depth);  // from the bowl's bottom to its rim
+    t.parts.push_back(part("bowl", shell(r, wall, r - depth, Vec3(elongation, 1, 1)),
+                           at(Vec3(half * elongation, 0, r + wall / 2)), kScoop, kScoopRanks, m));
+    t.parts.push_back(flat_handle(u(rng, 0.11, 0.15), u(rng, 0.012, 0.022), 0.006, u(rng, 0.002, 0.003), rim_z,
+                                  m));
+    return;
+  }
+  const double hr = u(rng, 0.010, 0.015);
+  Material grip = handle_material(rng);
+  if (category == "scoop") {
+    const double r = u(rng, 0.028, 0.04), wall = u(rng, 0.0015, 0.0025);
+    const Vec3 scale(u(rng, 1.2, 1.6), 1, u(rng, 0.8, 1.0));
+    const double rim = (r + wall / 2) * scale.z();
+    t.parts.push_back(part("bowl", shell(r, wall, r * u(rng, 0.0, 0.3), scale),
+                           at(Vec3(r * scale.x(), 0, rim)), kScoop, kScoopRanks, m));
+    t.parts.push_back(round_handle(rng, u(rng, 0.10, 0.13), hr, rim * u(rng, 0.8, 1.2), grip));
+  } else {  // trowel: a pointed blade curled up at its sides
+    const double length = u(rng, 0.12, 0.17), width = u(rng, 0.06, 0.09);
+    const double bend = u(rng, 0.04, 0.08);
+    t.parts.push_back(part("blade", prism(leaf_outline(length, width, 0.012, u(rng, 0.6, 0.95)), u(rng, 0.0015, 0.002),
+                                          bend),
+                           at(Vec3(0.01, 0, 0.001)), kScoop, kScoopRanks, metal(rng)));
+    t.parts.push_back(round_handle(rng, u(rng, 0.10, 0.13), hr, hr + u(rng, 0.01, 0.025), grip));
+    t.parts.push_back(part("neck", capsule(Vec3(-0.005, 0, hr + 0.012), Vec3(0.02, 0, 0.002), 0.004),
+                           Pose::Identity(), kScoop, kScoopRanks, metal(rng)));
+  }
+}
+
+void build_plate_tool(ToolModel& t, Rng& rng, const std::string& category) {
+  const Material grip = handle_material(rng);
+  if (category == "shovel") {
+    const double length = u(rng, 0.12, 0.18), width = u(rng, 0.09, 0.14), hr = u(rng, 0.012, 0.016);
+    t.parts.push_back(part("blade", prism(leaf_outline(length, width, 0.02, u(rng, 0.0, 0.6)), u(rng, 0.0015, 0.0025),
+                                          u(rng, 0.15, 0.35)),
+                           at(Vec3(0.01, 0, 0.001)), kSupport, kSupportRanks, rng.bernoulli(0.7) ? metal(rng) : plastic(rng)));
+    t.parts.push_back(round_handle(rng, u(rng, 0.12, 0.20), hr, hr + u(rng, 0.005, 0.02), grip));
+    return;
+  }
+  // turner: a flat plate with slots on a neck, a flat or round handle
+  const double length = u(rng, 0.08, 0.11), width = u(rng, 0.06, 0.09), thickness = u(rng, 0.0015, 0.0025);
+  std::vector<std::vector<Vec2>> slots;
+  const int n_slots = static_cast<int>(rng.uniform_int(0, 4));
+  for (int k = 0; k < n_slots; ++k) {
+    const double y = width * 0.6 * ((k + 0.5) / n_slots - 0.5);
+    std::vector<Vec2> slot = rect_outline(length * 0.3, length * 0.85, 0.0025);
+    for (Vec2& v : slot) v.y() += y;
+    slots.push_back(slot);
+  }
+  std::vector<Vec2> outline = {{0, -0.008}, {length * 0.2, -width / 2}, {length, -width / 2 * 0.95},
+                               {length, width / 2 * 0.95}, {length * 0.2, width / 2}, {0, 0.008}};
+  const Material plate_m = utensil(rng);
+  t.parts.push_back(part("plate", prism(outline, thickness, 0, slots), at(Vec3(0.02, 0, thickness / 2)), kSupport,
+                         kSupportRanks, plate_m));
+  if (rng.bernoulli(0.5)) {
+    t.parts.push_back(flat_handle(u(rng, 0.13, 0.18), u(rng, 0.018, 0.026), 0.008, u(rng, 0.004, 0.008), 0.012,
+                                  grip));
+  } else {
+    const double hr = u(rng, 0.009, 0.013);
+    t.parts.push_back(round_handle(rng, u(rng, 0.12, 0.17), hr, hr + 0.008, grip));
+  }
+  t.parts.push_back(part("neck", capsule(Vec3(-0.01, 0, 0.012), Vec3(0.025, 0, thickness / 2), 0.003),
+                         Pose::Identity(), kSupport, kSupportRanks, plate_m));
+}
+
+void build_ladle(ToolModel& t, Rng& rng) {
+  const Material m = utensil(rng);
+  const double r = u(rng, 0.035, 0.05), wall = u(rng, 0.0015, 0.0025);
+  const double rim = r + wall / 2;  // a hemisphere: the rim is one radius above the bottom
+  t.parts.push_back(part("bowl", shell(r, wall, u(rng, -0.1, 0.1) * r), at(Vec3(0, 0, rim)), kContain, kRimRanks,
+                         m));
+  const double length = u(rng, 0.20, 0.28), hr = u(rng, 0.004, 0.007);
+  const double lift = u(rng, 0.5, 1.0) * rim;
+  t.parts.push_back(part("handle", round_cone(Vec3(-r, 0, rim), Vec3(-r - length, 0, rim + lift), hr, hr * 1.3),
+                         Pose::Identity(), kGrasp, kHandleRanks, rng.bernoulli(0.5) ? m : handle_material(rng)));
+}
+
+void build_container(ToolModel& t, Rng& rng, const std::string& category) {
+  const Material m = ceramic(rng);
+  if (category == "bowl") {
+    if (rng.bernoulli(0.5)) {  // a round shell on a foot ring
+      const double r = u(rng, 0.06, 0.09), wall = u(rng, 0.003, 0.006), foot = u(rng, 0.004, 0.008);
+      const double cut = r * u(rng, 0.0, 0.35);
+      t.parts.push_back(part("bowl", shell(r, wall, cut), at(Vec3(0, 0, r + wall / 2 + foot * 0.5)), kContain,
+                             kRimRanks, m));
+      t.parts.push_back(part("foot", cylinder(r * u(rng, 0.35, 0.5), foot / 2, 0.001), at(Vec3(0, 0, foot / 2)),
+                             kContain, kRimRanks, m));
+    } else {  // a flared frustum
+      const double top = u(rng, 0.06, 0.09);
+      Shape s = container(top * u(rng, 0.45, 0.65), top, u(rng, 0.045, 0.075), u(rng, 0.003, 0.006),
+                          u(rng, 0.004, 0.008));
+      t.parts.push_back(part("bowl", s, Pose::Identity(), kContain, kRimRanks, m));
+    }
+    return;
+  }
+  double rb, rt, h;
+  if (category == "cup") {
+    rt = u(rng, 0.032, 0.045);
+    rb = rt * u(rng, 0.65, 0.9);
+    h = u(rng, 0.08, 0.12);
+  } else if (category == "mug") {
+    rt = u(rng, 0.036, 0.048);
+    rb = rt * u(rng, 0.9, 1.0);
+    h = u(rng, 0.085, 0.11);
+  } else {  // pot
+    rt = u(rng, 0.07, 0.10);
+    rb = rt * u(rng, 0.9, 1.0);
+    h = u(rng, 0.08, 0.13);
+  }
+  ToolPart wall = part("wall", container(rb, rt, h, u(rng, 0.003, 0.006), u(rng, 0.004, 0.008)), Pose::Identity(),
+                       kContain, kContainRanks, category == "pot" && rng.bernoulli(0.5) ? metal(rng) : m);
+  wall.outside_affordance = kWrapGrasp;
+  wall.outside_ranks = kWallRanks;
+  t.parts.push_back(wall);
+  if (category == "mug") {
+    // A loop handle in the xz-plane on the +x side: torus x -> tool z, torus y -> tool x.
+    Eigen::Matrix3d r;
+    r.col(0) = Vec3::UnitZ();
+    r.col(1) = Vec3::UnitX();
+    r.col(2) = Vec3::UnitY();
+    const double major = h * u(rng, 0.25, 0.33), minor = u(rng, 0.005, 0.007);
+    t.parts.push_back(part("handle", torus_arc(major, minor, kPi * u(rng, 0.5, 0.6)),
+                           at(Vec3(rt - major * 0.25, 0, h * u(rng, 0.45, 0.55)), r), kGrasp, kLoopRanks, m));
+  }
+}
+
+double part_volume_grid(const ToolPart& p, Vec3* centroid) {
+  Vec3 lo, hi;
+  for (int k = 0; k < 3; ++k) {
+    hi[k] = support(p.shape, Vec3::Unit(k));
+    lo[k] = -support(p.shape, -Vec3::Unit(k));
+  }
+  Eigen::Vector3i n;
+  for (int k = 0; k < 3; ++k) n[k] = std::clamp(static_cast<int>(std::ceil((hi[k] - lo[k]) / 0.003)), 8, 48);
+  const Vec3 step = (hi - lo).cwiseQuotient(n.cast<double>());
+  Vec3 sum = Vec3::Zero();
+  long inside = 0;
+  for (int i = 0; i < n[0]; ++i)
+    for (int j = 0; j < n[1]; ++j)
+      for (int k = 0; k < n[2]; ++k) {
+        const Vec3 q = lo + Vec3((i + 0.5) * step[0], (j + 0.5) * step[1], (k + 0.5) * step[2]);
+        if (sdf(p.shape, q) < 0) {
+          sum += q;
+          ++inside;
+        }
+      }
+  if (inside == 0) {
+    *centroid = p.pose * ((lo + hi) / 2);
+    return 0;
+  }
+  *centroid = p.pose * (sum / static_cast<double>(inside));
+  return inside * step.prod();
+}
+
+void update_bounds(ToolModel& tool) {
+  for (int k = 0; k < 3; ++k) {
+    tool.aabb_max[k] = tool_support(tool, Vec3::Unit(k));
+    tool.aabb_min[k] = -tool_support(tool, -Vec3::Unit(k));
+  }
+}
+
+}  // namespace
+
+int part_label_at(const ToolPart& part, const Vec3& p_tool, const std::array<uint8_t, 7>** ranks) {
+  if (part.outside_affordance != 0 && part.shape.kind == ShapeKind::kContainer &&
+      on_container_outside(part.shape, part.pose.inverse() * p_tool)) {
+    if (ranks) *ranks = &part.outside_ranks;
+    return part.outside_affordance;
+  }
+  if (ranks) *ranks = &part.ranks;
+  return part.affordance;
+}
+
+double tool_sdf(const ToolModel& tool, const Vec3& p, int* part) {
+  double best = 1e9;
+  for (size_t k = 0; k < tool.parts.size(); ++k) {
+    const double d = sdf(tool.parts[k].shape, tool.parts[k].pose.inverse() * p);
+    if (d < best) {
+      best = d;
+      if (part) *part = static_cast<int>(k);
+    }
+  }
+  return best;
+}
+
+double tool_support(const ToolModel& tool, const Vec3& direction) {
+  double best = -1e9;
+  for (const ToolPart& p : tool.parts)
+    best = std::max(best, support(p.shape, p.pose.linear().transpose() * direction) +
+                              p.pose.translation().dot(direction.normalized()));
+  return best;
+}
+
+void compute_mass_properties(ToolModel& tool) {
+  double mass = 0;
+  Vec3 moment = Vec3::Zero();
+  for (const ToolPart& p : tool.parts) {
+    Vec3 centroid;
+    const double m = part_volume_grid(p, &centroid) * p.material.density;
+    mass += m;
+    moment += m * centroid;
+  }
+  tool.mass = mass;
+  tool.center_of_mass = mass > 0 ? Vec3(moment / mass) : Vec3::Zero();
+}
+
+Eigen::Matrix3d settle_tool(ToolModel& tool) {
+  // The height of the centre of mass above the lowest point when `up` points up.
+  const auto height = [&](const Vec3& up) { return tool.center_of_mass.dot(up) + tool_support(tool, -up); };
+  Vec3 up = Vec3::UnitZ();
+  double h = height(up);
+  double step = 0.2;  // radians
+  while (step > 1e-5) {
+    const Vec3 t1 = up.unitOrthogonal(), t2 = up.cross(t1);
+    Vec3 best_up = up;
+    double best_h = h;
+    for (int k = 0; k < 8; ++k) {
+      const double a = kPi / 4 * k;
+      const Vec3 candidate = (up + step * (std::cos(a) * t1 + std::sin(a) * t2)).normalized();
+      const double hc = height(candidate);
+      if (hc < best_h - 1e-12) {
+        best_h = hc;
+        best_up = candidate;
+      }
+    }
+    if (best_h < h) {
+      up = best_up;
+      h = best_h;
+    } else {
+      step /= 2;
+    }
+  }
+  const Eigen::Matrix3d rotation = Eigen::Quaterniond::FromTwoVectors(up, Vec3::UnitZ()).toRotationMatrix();
+  for (ToolPart& p : tool.parts) p.pose = at(Vec3::Zero(), rotation) * p.pose;
+  tool.center_of_mass = rotation * tool.center_of_mass;
+  update_bounds(tool);
+  const Vec3 shift(-(tool.aabb_min.x() + tool.aabb_max.x()) / 2, -(tool.aabb_min.y() + tool.aabb_max.y()) / 2,
+                   -tool.aabb_min.z());
+  for (ToolPart& p : tool.parts) p.pose.translation() += shift;
+  tool.center_of_mass += shift;
+  update_bounds(tool);
+  return rotation;
+}
+
+ToolModel build_tool_model(const std::string& category, Rng& rng) {
+  ToolModel tool;
+  tool.category = category;
+  if (category == "knife") {
+    build_knife(tool, rng);
+  } else if (category == "saw") {
+    build_saw(tool, rng);
+  } else if (category == "scissors" || category == "shears") {
+    build_scissors(tool, rng, category == "shears");
+  } else if (category == "hammer" || category == "mallet" || category == "tenderizer") {
+    build_pounder(tool, rng, category);
+  } else if (category == "spoon" || category == "scoop" || category == "trowel") {
+    build_spoon_like(tool, rng, category);
+  } else if (category == "shovel" || category == "turner") {
+    build_plate_tool(tool, rng, category);
+  } else if (category == "ladle") {
+    build_ladle(tool, rng);
+  } else if (category == "bowl" || category == "cup" || category == "mug" || category == "pot") {
+    build_container(tool, rng, category);
+  } else {
+    throw std::invalid_argument("build_tool_model: unknown category '" + category + "'");
+  }
+  compute_mass_properties(tool);
+  settle_tool(tool);
+  return tool;
+}
+
+}  // namespace affctx::sim
