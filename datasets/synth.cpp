@@ -255,6 +255,16 @@ RawFrame render_frame(const Tool& tool, const std::string& tool_name, int frame,
   return out;
 }
 
+RawFrame synth_frame(const SynthOptions& options, const std::string& category, int instance, int frame,
+                     std::string* scene_json) {
+  const std::string name = ToolName{category, instance}.str();
+  if (options.style == SynthStyle::kFlat)
+    return render_frame(synth_tool(category, instance, options.seed), name, frame, options.frames_per_tool,
+                        options.seed, options.width, options.height);
+  const sim::Scene scene = synth_scene(category, instance, options.seed, options.scene, options.width, options.height);
+  return render_scene_frame(scene, frame, options.frames_per_tool, options.seed, scene_json);
+}
+
 SynthReport synthesize_dataset(const SynthOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   if (options.tools_per_category < 1 || options.frames_per_tool < 1 || options.width < 16 || options.height < 16)

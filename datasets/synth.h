@@ -45,6 +45,11 @@ struct SynthReport {
 // holds tools/ and force is not set.
 SynthReport synthesize_dataset(const SynthOptions& options);
 
+// Frame `frame` (1-based) of tool `instance` of `category`, exactly as synthesize_dataset writes it for `options`
+// (either style; `scene_json`, optional, receives the 3D style's ground truth).
+RawFrame synth_frame(const SynthOptions& options, const std::string& category, int instance, int frame,
+                     std::string* scene_json = nullptr);
+
 // The flat style: the tool of category/instance for a dataset seed (what synthesize_dataset renders).
 Tool synth_tool(const std::string& category, int instance, uint64_t seed);
 // Frame `frame` (1-based, of frames_per_tool) of that tool at width x height.

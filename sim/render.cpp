@@ -486,17 +486,26 @@ RenderedFrame render_frame(const Scene& scene, const FrameState& state, uint64_t
     }
   }
 
-  // Colour: exposure, white balance, gamma, vignetting, then optics blur and sensor noise.
+  // Colour: exposure, white balance, gamma (from a table: pow per pixel took a third of the shading time), vignetting, then
+  // optics blur and sensor noise.
   cv::RNG rng(seed ^ 0xC0102ull);
   const double vignette = scene.depth_noise ? rng.uniform(0.0, 0.25) : 0.0;
+  constexpr int kGammaSteps = 4096;
+  static const std::vector<float> gamma = [] {
+    std::vector<float> table(kGammaSteps + 1);
+    // Indexed by sqrt(linear) so that the dark end, where 1/2.2 is steep, is finely sampled.
+    for (int i = 0; i <= kGammaSteps; ++i) table[i] = static_cast<float>(255.0 * std::pow(i / double(kGammaSteps), 2 / 2.2));
+    return table;
+  }();
   for (int v = 0; v < height; ++v) {
+    const double dy = (v - k.cy) / width;
     for (int u = 0; u < width; ++u) {
       cv::Vec3f& c = colour.at<cv::Vec3f>(v, u);
-      const double r2 = (std::pow((u - k.cx) / width, 2) + std::pow((v - k.cy) / width, 2)) * 4;
-      const double gain = scene.exposure * (1 - vignette * r2);
+      const double dx = (u - k.cx) / width;
+      const double gain = scene.exposure * (1 - vignette * 4 * (dx * dx + dy * dy));
       for (int ch = 0; ch < 3; ++ch) {
-        const double linear = std::max(0.0, c[ch] * gain * scene.white_balance[2 - ch]);
-        c[ch] = static_cast<float>(255.0 * std::pow(std::min(linear, 1.0), 1 / 2.2));
+        const double linear = std::clamp(c[ch] * gain * scene.white_balance[2 - ch], 0.0, 1.0);
+        c[ch] = gamma[static_cast<int>(std::sqrt(linear) * kGammaSteps + 0.5)];
       }
     }
   }

@@ -267,6 +267,47 @@ nlohmann::json shape_to_json(const Shape& s) {
   return j;
 }
 
+Shape shape_from_json(const nlohmann::json& j) {
+  const auto number = [&](const char* key) {
+    if (!j.contains(key) || !j[key].is_number()) throw std::invalid_argument(std::string("shape: missing number '") + key + "'");
+    return j[key].get<double>();
+  };
+  const auto vector = [&](const nlohmann::json& v, int n, const std::string& key) {
+    if (!v.is_array() || static_cast<int>(v.size()) != n)
+      throw std::invalid_argument("shape: '" + key + "' must be an array of " + std::to_string(n) + " numbers");
+    Eigen::VectorXd out(n);
+    for (int i = 0; i < n; ++i) out[i] = v[i].get<double>();
+    return out;
+  };
+  const auto vec3 = [&](const char* key) -> Vec3 {
+    if (!j.contains(key)) throw std::invalid_argument(std::string("shape: missing '") + key + "'");
+    return vector(j[key], 3, key);
+  };
+  const auto polygon = [&](const nlohmann::json& v, const std::string& key) {
+    if (!v.is_array()) throw std::invalid_argument("shape: '" + key + "' must be an array of [x, y] points");
+    std::vector<Vec2> out;
+    for (const auto& point : v) out.push_back(vector(point, 2, key));
+    return out;
+  };
+  if (!j.contains("shape") || !j["shape"].is_string()) throw std::invalid_argument("shape: missing 'shape'");
+  const std::string kind = j["shape"];
+  if (kind == "round_cone") return round_cone(vec3("a"), vec3("b"), number("ra"), number("rb"));
+  if (kind == "cylinder") return cylinder(number("radius"), number("half_height"), number("rounding"));
+  if (kind == "box") return box(vec3("half_extents"), number("rounding"));
+  if (kind == "prism") {
+    std::vector<std::vector<Vec2>> holes;
+    if (j.contains("holes"))
+      for (const auto& h : j["holes"]) holes.push_back(polygon(h, "holes"));
+    if (!j.contains("polygon")) throw std::invalid_argument("shape: missing 'polygon'");
+    return prism(polygon(j["polygon"], "polygon"), number("thickness"), number("bend_radius"), holes);
+  }
+  if (kind == "shell") return shell(number("radius"), number("wall"), number("cut"), vec3("scale"));
+  if (kind == "container")
+    return container(number("radius_bottom"), number("radius_top"), number("height"), number("wall"), number("floor"));
+  if (kind == "torus_arc") return torus_arc(number("major"), number("minor"), number("arc"));
+  throw std::invalid_argument("shape: unknown shape '" + kind + "'");
+}
+
 Shape round_cone(const Vec3& a, const Vec3& b, double ra, double rb) {
   if (!((b - a).norm() > std::abs(ra - rb)))
     throw std::invalid_argument("round_cone: one end sphere would contain the other");

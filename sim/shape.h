@@ -74,6 +74,9 @@ std::string shape_kind_name(ShapeKind kind);
 // The shape's parameters as JSON: {"shape": name, ...parameters..., "sdf_exact": bool} (see scene_json.h).
 nlohmann::json shape_to_json(const Shape& shape);
 
+// The inverse of shape_to_json; throws std::invalid_argument naming the field that is missing or wrong.
+Shape shape_from_json(const nlohmann::json& j);
+
 // Convenience constructors (all dimensions in metres).
 Shape round_cone(const Vec3& a, const Vec3& b, double ra, double rb);
 Shape capsule(const Vec3& a, const Vec3& b, double r);

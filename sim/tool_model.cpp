@@ -308,7 +308,8 @@ void build_spoon_like(ToolModel& t, Rng& rng, const std::string& category) {
     const double half = width / 2, r = (half * half + depth * depth) / (2 * depth);
     const double elongation = u(rng, 1.3, 1.6), wall = u(rng, 0.0012, 0.002);
     const double rim_z = r * 1 + wall / 2 - (r - depth);  // from the bowl's bottom to its rim
-    t.parts.push_back(part("bowl", shell(r, wall, r - depth, Vec3(elongation, 1, 1)),
+    // The shell keeps the sphere below z = cut: a cap `depth` deep is cut at depth - r.
+    t.parts.push_back(part("bowl", shell(r, wall, depth - r, Vec3(elongation, 1, 1)),
                            at(Vec3(half * elongation, 0, r + wall / 2)), kScoop, kScoopRanks, m));
     t.parts.push_back(flat_handle(u(rng, 0.11, 0.15), u(rng, 0.012, 0.022), 0.006, u(rng, 0.002, 0.003), rim_z,
                                   m));
@@ -319,9 +320,10 @@ void build_spoon_like(ToolModel& t, Rng& rng, const std::string& category) {
   if (category == "scoop") {
     const double r = u(rng, 0.028, 0.04), wall = u(rng, 0.0015, 0.0025);
     const Vec3 scale(u(rng, 1.2, 1.6), 1, u(rng, 0.8, 1.0));
-    const double rim = (r + wall / 2) * scale.z();
-    t.parts.push_back(part("bowl", shell(r, wall, r * u(rng, 0.0, 0.3), scale),
-                           at(Vec3(r * scale.x(), 0, rim)), kScoop, kScoopRanks, m));
+    const double cut = -r * u(rng, 0.0, 0.3);  // a hemisphere or a little shallower
+    const double centre = (r + wall / 2) * scale.z(), rim = centre + cut * scale.z();
+    t.parts.push_back(part("bowl", shell(r, wall, cut, scale), at(Vec3(r * scale.x(), 0, centre)), kScoop,
+                           kScoopRanks, m));
     t.parts.push_back(round_handle(rng, u(rng, 0.10, 0.13), hr, rim * u(rng, 0.8, 1.2), grip));
   } else {  // trowel: a pointed blade curled up at its sides
     const double length = u(rng, 0.12, 0.17), width = u(rng, 0.06, 0.09);
@@ -342,7 +344,10 @@ void build_plate_tool(ToolModel& t, Rng& rng, const std::string& category) {
     t.parts.push_back(part("blade", prism(leaf_outline(length, width, 0.02, u(rng, 0.0, 0.6)), u(rng, 0.0015, 0.0025),
                                           u(rng, 0.15, 0.35)),
                            at(Vec3(0.01, 0, 0.001)), kSupport, kSupportRanks, rng.bernoulli(0.7) ? metal(rng) : plastic(rng)));
-    t.parts.push_back(round_handle(rng, u(rng, 0.12, 0.20), hr, hr + u(rng, 0.005, 0.02), grip));
+    const double lift = hr + u(rng, 0.005, 0.02);
+    t.parts.push_back(round_handle(rng, u(rng, 0.12, 0.20), hr, lift, grip));
+    t.parts.push_back(part("neck", capsule(Vec3(-0.005, 0, lift), Vec3(0.03, 0, 0.002), 0.005), Pose::Identity(),
+                           kSupport, kSupportRanks, metal(rng)));
     return;
   }
   // turner: a flat plate with slots on a neck, a flat or round handle
@@ -388,7 +393,7 @@ void build_container(ToolModel& t, Rng& rng, const std::string& category) {
   if (category == "bowl") {
     if (rng.bernoulli(0.5)) {  // a round shell on a foot ring
       const double r = u(rng, 0.06, 0.09), wall = u(rng, 0.003, 0.006), foot = u(rng, 0.004, 0.008);
-      const double cut = r * u(rng, 0.0, 0.35);
+      const double cut = -r * u(rng, 0.0, 0.35);
       t.parts.push_back(part("bowl", shell(r, wall, cut), at(Vec3(0, 0, r + wall / 2 + foot * 0.5)), kContain,
                              kRimRanks, m));
       t.parts.push_back(part("foot", cylinder(r * u(rng, 0.35, 0.5), foot / 2, 0.001), at(Vec3(0, 0, foot / 2)),
@@ -415,8 +420,10 @@ void build_container(ToolModel& t, Rng& rng, const std::string& category) {
     rb = rt * u(rng, 0.9, 1.0);
     h = u(rng, 0.08, 0.13);
   }
-  ToolPart wall = part("wall", container(rb, rt, h, u(rng, 0.003, 0.006), u(rng, 0.004, 0.008)), Pose::Identity(),
-                       kContain, kContainRanks, category == "pot" && rng.bernoulli(0.5) ? metal(rng) : m);
+  const bool steel = category == "pot" && rng.bernoulli(0.5);  // steel pots have thin walls
+  const double wall_thickness = steel ? u(rng, 0.0012, 0.002) : u(rng, 0.003, 0.006);
+  ToolPart wall = part("wall", container(rb, rt, h, wall_thickness, steel ? wall_thickness * 1.5 : u(rng, 0.004, 0.008)),
+                       Pose::Identity(), kContain, kContainRanks, steel ? metal(rng) : m);
   wall.outside_affordance = kWrapGrasp;
   wall.outside_ranks = kWallRanks;
   t.parts.push_back(wall);
@@ -517,26 +524,33 @@ Eigen::Matrix3d settle_tool(ToolModel& tool) {
   const auto height = [&](const Vec3& up) { return tool.center_of_mass.dot(up) + tool_support(tool, -up); };
   Vec3 up = Vec3::UnitZ();
   double h = height(up);
-  double step = 0.2;  // radians
-  while (step > 1e-5) {
+  // The best of 72 tilts at `step` from `up`, if it is lower. The height is the largest of linear functions of
+  // `up` (one per support point), so it has ridges where the contacts change; on a ridge a coarse pattern of
+  // tilts sees only ascent in every direction, hence many directions.
+  const auto descend = [&](double step) {
     const Vec3 t1 = up.unitOrthogonal(), t2 = up.cross(t1);
+    bool moved = false;
     Vec3 best_up = up;
-    double best_h = h;
-    for (int k = 0; k < 8; ++k) {
-      const double a = kPi / 4 * k;
+    for (int k = 0; k < 72; ++k) {
+      const double a = kPi / 36 * k;
       const Vec3 candidate = (up + step * (std::cos(a) * t1 + std::sin(a) * t2)).normalized();
       const double hc = height(candidate);
-      if (hc < best_h - 1e-12) {
-        best_h = hc;
+      if (hc < h - 1e-12) {
+        h = hc;
         best_up = candidate;
+        moved = true;
       }
     }
-    if (best_h < h) {
-      up = best_up;
-      h = best_h;
-    } else {
-      step /= 2;
-    }
+    up = best_up;
+    return moved;
+  };
+  // A pattern search down to 1e-5 rad; each time it stops, probe farther tilts and go on from any that is lower.
+  for (int restart = 0; restart < 50; ++restart) {
+    for (double step = 0.2; step > 1e-5;)
+      if (!descend(step)) step /= 2;
+    bool lower = false;
+    for (double probe : {0.1, 0.05, 0.02, 0.01, 0.005}) lower = lower || descend(probe);
+    if (!lower) break;
   }
   const Eigen::Matrix3d rotation = Eigen::Quaterniond::FromTwoVectors(up, Vec3::UnitZ()).toRotationMatrix();
   for (ToolPart& p : tool.parts) p.pose = at(Vec3::Zero(), rotation) * p.pose;

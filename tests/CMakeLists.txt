@@ -17,6 +17,7 @@ endfunction()
 
 affctx_test(autograd affctx_autograd)
 affctx_test(layers affctx_layers)
+affctx_test(sim affctx_sim)
 affctx_test(datasets affctx_datasets)
 affctx_test(train affctx_train affctx_datasets affctx_eval)
 if(TARGET test_train)  # the command tests run the built `affctx train`

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "datasets/synth.h"
+#include "datasets/synth_3d.h"
 #include "datasets/umd_dataset.h"
 #include "temp_dir.h"
 
@@ -74,12 +75,28 @@ TEST(Synth, ByteIdenticalForASeedWhateverTheThreadCount) {
   const auto tree_a = read_tree(a.path()), tree_b = read_tree(b.path()), tree_c = read_tree(c.path());
   const auto frame_files = std::count_if(tree_a.begin(), tree_a.end(),
                                          [](const auto& file) { return file.first.rfind("tools/", 0) == 0; });
-  ASSERT_EQ(frame_files, 17 * 2 * 4);
+  ASSERT_EQ(frame_files, 17 * 2 * 5) << "four UMD files and the scene JSON per frame";
   EXPECT_TRUE(tree_a == tree_b) << "same seed, different thread count: the bytes differ";
   EXPECT_NE(tree_a.at("tools/mug_01/mug_01_00000001_rgb.jpg"), tree_c.at("tools/mug_01/mug_01_00000001_rgb.jpg"));
 }
 
-// At a moderate size, every category's frames carry exactly its affordances, ranks agree with labels, and the
+TEST(Synth, FlatStyleIsStillReachable) {
+  TempDir a, b;
+  SynthOptions flat = tiny(a.path(), 42), three_d = tiny(b.path(), 42);
+  flat.style = SynthStyle::kFlat;
+  synthesize_dataset(flat);
+  synthesize_dataset(three_d);
+  const FramePaths fa = frame_paths(a.path(), "mug_01", 1), fb = frame_paths(b.path(), "mug_01", 1);
+  EXPECT_FALSE(fs::exists(scene_json_path(fa))) << "the flat style has no scene ground truth";
+  EXPECT_TRUE(fs::is_regular_file(scene_json_path(fb)));
+  const RawFrame raw = read_raw_frame(fa, 48, 36);
+  EXPECT_EQ(cv::countNonZero(raw.label != synth_frame(flat, "mug", 1, 1).label), 0);
+  EXPECT_EQ(parse_synth_style("flat"), SynthStyle::kFlat);
+  EXPECT_EQ(parse_synth_style("3d"), SynthStyle::k3d);
+  EXPECT_THROW(parse_synth_style("2.5d"), std::invalid_argument);
+}
+
+// The flat style: at a moderate size, every category's frames carry exactly its affordances, ranks agree with labels, and the
 // object stands out of the table in depth.
 TEST(Synth, FramesAreConsistentAndLearnable) {
   const int width = 160, height = 120;
@@ -172,8 +189,7 @@ TEST(Synth, V73FilesLoadLikeV5) {
   o.preprocess.shorter_side = 36;
   const UmdDataset dataset(o);
   const UmdSample sample = dataset.get(0);
-  const RawFrame written =
-      render_frame(synth_tool("bowl", 1, 9), "bowl_01", 1, 1, 9, 48, 36);
+  const RawFrame written = synth_frame(options, "bowl", 1, 1);
   EXPECT_EQ(cv::countNonZero(sample.label != written.label), 0);
 }
 
