@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/colour.h"
+
 namespace affctx::sim {
 
 namespace {
@@ -10,15 +12,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 double deg(double d) { return d * kPi / 180; }
 
-Vec3 srgb(double r, double g, double b) {
-  const auto lin = [](double c) { return std::pow(c / 255.0, 2.2); };
-  return {lin(r), lin(g), lin(b)};
-}
-Vec3 vary(Rng& rng, const Vec3& c, double amount) {
-  Vec3 out;
-  for (int k = 0; k < 3; ++k) out[k] = std::clamp(c[k] * (1 + rng.uniform(-amount, amount)), 0.003, 0.95);
-  return out;
-}
 
 Material surface(const Vec3& albedo, Texture texture, double strength, double scale, double specular = 0.03) {
   Material m;
@@ -37,7 +30,7 @@ Material table_top(Rng& rng, bool textures) {
                               srgb(95, 70, 50),    srgb(190, 185, 170)};
   const int k = static_cast<int>(rng.next() % 6);
   const bool grain = textures && (k == 0 || k == 1 || k == 4);
-  Material m = surface(vary(rng, tops[k], 0.12), grain ? Texture::kWoodGrain : (textures ? Texture::kNoise : Texture::kPlain),
+  Material m = surface(vary_colour(rng, tops[k], 0.12), grain ? Texture::kWoodGrain : (textures ? Texture::kNoise : Texture::kPlain),
                        grain ? rng.uniform(0.1, 0.25) : rng.uniform(0.02, 0.08), rng.uniform(0.006, 0.02),
                        rng.uniform(0.02, 0.15));
   return m;
@@ -121,7 +114,7 @@ Scene make_scene(const ToolModel& tool, const std::string& tool_name, const Scen
   if (pick < options.p_box) {
     const double half = rng.uniform(0.13, 0.2), height = rng.uniform(0.08, 0.18);
     static const Vec3 blues[] = {srgb(30, 70, 160), srgb(40, 90, 190), srgb(20, 50, 120), srgb(60, 110, 200)};
-    const Vec3 colour = rng.bernoulli(0.75) ? vary(rng, blues[rng.next() % 4], 0.15)
+    const Vec3 colour = rng.bernoulli(0.75) ? vary_colour(rng, blues[rng.next() % 4], 0.15)
                                             : Vec3(rng.uniform(0.02, 0.6), rng.uniform(0.02, 0.6), rng.uniform(0.02, 0.6));
     Solid box = box_solid("turntable", Vec3(0, 0, height / 2), Vec3(half, half * rng.uniform(0.85, 1.15), height / 2),
                           rng.uniform(0, 2 * kPi), surface(colour, tex ? Texture::kNoise : Texture::kPlain, 0.04, 0.01));
@@ -135,7 +128,7 @@ Scene make_scene(const ToolModel& tool, const std::string& tool_name, const Scen
   } else if (pick < options.p_box + options.p_plate) {
     const double radius = rng.uniform(0.13, 0.22), half_height = rng.uniform(0.004, 0.012);
     static const Vec3 plates[] = {srgb(230, 230, 225), srgb(60, 60, 65), srgb(40, 80, 170), srgb(170, 130, 90)};
-    Material m = surface(vary(rng, plates[rng.next() % 4], 0.1), tex ? Texture::kNoise : Texture::kPlain, 0.03, 0.01,
+    Material m = surface(vary_colour(rng, plates[rng.next() % 4], 0.1), tex ? Texture::kNoise : Texture::kPlain, 0.03, 0.01,
                          rng.uniform(0.02, 0.3));
     scene.solids.push_back(cylinder_solid("turntable", Vec3(0, 0, half_height), radius, half_height, m));
     scene.support_kind = "plate";
@@ -154,7 +147,7 @@ Scene make_scene(const ToolModel& tool, const std::string& tool_name, const Scen
   const Vec2 table_shift(rng.uniform(-0.12, 0.12), rng.uniform(-0.12, 0.12));
   const double thickness = rng.uniform(0.02, 0.04);
   Material top = table_top(rng, tex);
-  Material rim = surface(vary(rng, srgb(205, 170, 120), 0.15), tex ? Texture::kWoodGrain : Texture::kPlain, 0.15, 0.004);
+  Material rim = surface(vary_colour(rng, srgb(205, 170, 120), 0.15), tex ? Texture::kWoodGrain : Texture::kPlain, 0.15, 0.004);
   double table_reach;
   if (rng.bernoulli(0.6)) {
     const double radius = std::max(support_reach + 0.15, rng.uniform(0.45, 0.75));
@@ -198,14 +191,14 @@ Scene make_scene(const ToolModel& tool, const std::string& tool_name, const Scen
   floor.kind = Solid::Kind::kPlane;
   floor.name = "floor";
   floor.pose = plane_pose(Vec3(0, 0, floor_z), Vec3::UnitZ());
-  floor.side = floor.top = surface(vary(rng, floors[rng.next() % 4], 0.15), tex ? Texture::kNoise : Texture::kPlain,
+  floor.side = floor.top = surface(vary_colour(rng, floors[rng.next() % 4], 0.15), tex ? Texture::kNoise : Texture::kPlain,
                                    0.15, 0.02);
   scene.solids.push_back(floor);
   static const Vec3 walls[] = {srgb(170, 170, 168), srgb(200, 195, 185), srgb(140, 145, 150), srgb(220, 220, 215),
                                srgb(180, 170, 150)};
   const Vec3 toward_camera(std::cos(azimuth), std::sin(azimuth), 0);
   const int n_walls = rng.bernoulli(0.3) ? 2 : 1;
-  const Vec3 wall_colour = vary(rng, walls[rng.next() % 5], 0.1);
+  const Vec3 wall_colour = vary_colour(rng, walls[rng.next() % 5], 0.1);
   for (int w = 0; w < n_walls; ++w) {
     const double turn = (w == 0 ? 0 : (rng.bernoulli(0.5) ? 1 : -1) * kPi / 2) + rng.uniform(-0.35, 0.35);
     const Vec3 normal = Eigen::AngleAxisd(turn, Vec3::UnitZ()) * toward_camera;

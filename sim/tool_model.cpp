@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sim/colour.h"
+
 namespace affctx::sim {
 
 namespace {
@@ -24,22 +26,13 @@ std::array<uint8_t, 7> ranks_of(int primary, std::initializer_list<std::pair<int
 
 double u(Rng& rng, double lo, double hi) { return rng.uniform(lo, hi); }
 
-Vec3 srgb(double r, double g, double b) {  // 0..255 sRGB -> linear
-  const auto lin = [](double c) { return std::pow(c / 255.0, 2.2); };
-  return {lin(r), lin(g), lin(b)};
-}
-Vec3 jitter(Rng& rng, const Vec3& c, double amount) {
-  Vec3 out;
-  for (int k = 0; k < 3; ++k) out[k] = std::clamp(c[k] * (1 + u(rng, -amount, amount)), 0.005, 0.95);
-  return out;
-}
 
 Material plastic(Rng& rng) {
   static const Vec3 palette[] = {srgb(25, 25, 28),   srgb(190, 35, 35),  srgb(35, 70, 170),  srgb(40, 140, 60),
                                  srgb(230, 190, 40), srgb(240, 240, 235), srgb(230, 110, 30), srgb(110, 60, 130),
                                  srgb(60, 60, 65),   srgb(20, 120, 150)};
   Material m;
-  m.albedo = jitter(rng, palette[rng.next() % 10], 0.15);
+  m.albedo = vary_colour(rng, palette[rng.next() % 10], 0.15);
   m.specular = u(rng, 0.05, 0.3);
   m.shininess = u(rng, 10, 60);
   m.texture = rng.bernoulli(0.3) ? Texture::kNoise : Texture::kPlain;
@@ -50,7 +43,7 @@ Material plastic(Rng& rng) {
 }
 Material wood(Rng& rng) {
   Material m;
-  m.albedo = jitter(rng, srgb(170, 120, 70), 0.3);
+  m.albedo = vary_colour(rng, srgb(170, 120, 70), 0.3);
   m.specular = u(rng, 0.02, 0.1);
   m.shininess = 10;
   m.texture = Texture::kWoodGrain;
@@ -68,7 +61,7 @@ Material handle_material(Rng& rng) {
 Material metal(Rng& rng) {
   Material m;
   const double grey = u(rng, 0.25, 0.6);
-  m.albedo = jitter(rng, Vec3(grey, grey, grey * u(rng, 0.95, 1.05)), 0.05);
+  m.albedo = vary_colour(rng, Vec3(grey, grey, grey * u(rng, 0.95, 1.05)), 0.05);
   m.specular = u(rng, 0.4, 0.9);
   m.shininess = u(rng, 30, 150);
   m.texture = Texture::kBrushed;
@@ -88,11 +81,11 @@ Material ceramic(Rng& rng) {
                                  srgb(60, 150, 80),   srgb(30, 30, 35),   srgb(240, 150, 60), srgb(150, 200, 230),
                                  srgb(180, 120, 180), srgb(120, 80, 50)};
   Material m;
-  m.albedo = jitter(rng, palette[rng.next() % 10], 0.12);
+  m.albedo = vary_colour(rng, palette[rng.next() % 10], 0.12);
   m.specular = u(rng, 0.2, 0.6);
   m.shininess = u(rng, 40, 120);
   m.texture = rng.bernoulli(0.25) ? Texture::kStripes : Texture::kPlain;
-  m.texture_colour = jitter(rng, palette[rng.next() % 10], 0.1);
+  m.texture_colour = vary_colour(rng, palette[rng.next() % 10], 0.1);
   m.texture_strength = 1;
   m.texture_scale = u(rng, 0.008, 0.02);
   m.density = kCeramic;
