@@ -188,6 +188,12 @@ TEST(Experiment, SchemaErrorsNameTheKeyTheFileAndTheLine) {
       {"data:\n  depth_range_mm: [300]\n", "data.depth_range_mm", "near < far", 3},
       {"data:\n  frame_size: [640]\n", "data.frame_size", "[width, height]", 3},
       {"data:\n  frame_size: [640, 0]\n", "data.frame_size", "[width, height]", 3},
+      {"data:\n  intrinsics: [525, 525, 319.5]\n", "data.intrinsics", "[fx, fy, cx, cy]", 3},
+      {"data:\n  intrinsics: [0, 525, 319.5, 239.5]\n", "data.intrinsics", "fx, fy > 0", 3},
+      {"data:\n  intrinsics: [525, 525, 700, 239.5]\n", "data.intrinsics", "0 <= cx <= 640", 3},
+      {"data:\n  intrinsics: [525, 525, 319.5, -1]\n", "data.intrinsics", "0 <= cy <= 480", 3},
+      {"data:\n  frame_size: [160, 120]\n  intrinsics: [525, 525, 319.5, 239.5]\n", "data.intrinsics",
+       "0 <= cx <= 160", 4},
       {"data:\n  scale_jitter: [1.2, 0.8]\n", "data.scale_jitter", "0.25 <= lo <= hi <= 4", 3},
       {"data:\n  scale_jitter: [0.1, 1]\n", "data.scale_jitter", "0.25 <= lo <= hi <= 4", 3},
       // consistency checks of the network (AffContextConfig::validate), pointed at the line that set the value
@@ -201,6 +207,29 @@ TEST(Experiment, SchemaErrorsNameTheKeyTheFileAndTheLine) {
     EXPECT_TRUE(contains(error, c.why)) << error;
     EXPECT_TRUE(contains(error, file + ":" + std::to_string(c.line))) << error;
   }
+}
+
+TEST(Experiment, IntrinsicsDefaultToTheKinectsScaledToTheFrameSize) {
+  const datasets::CameraIntrinsics kinect =
+      load_experiment(kConfigs / "affcontext_cpu.yaml").data.preprocess.intrinsics;
+  EXPECT_DOUBLE_EQ(kinect.fx, 525);
+  EXPECT_DOUBLE_EQ(kinect.fy, 525);
+  EXPECT_DOUBLE_EQ(kinect.cx, 319.5);
+  EXPECT_DOUBLE_EQ(kinect.cy, 239.5);
+  // A 160x120 synthetic frame is the 640x480 view at a quarter: pixel centres stay centres.
+  const datasets::CameraIntrinsics quarter =
+      load_experiment(kConfigs / "affcontext_cpu.yaml", {"data.frame_size=[160, 120]"}).data.preprocess.intrinsics;
+  EXPECT_DOUBLE_EQ(quarter.fx, 131.25);
+  EXPECT_DOUBLE_EQ(quarter.fy, 131.25);
+  EXPECT_DOUBLE_EQ(quarter.cx, 79.5);
+  EXPECT_DOUBLE_EQ(quarter.cy, 59.5);
+  const datasets::CameraIntrinsics given =
+      load_experiment(kConfigs / "affcontext_cpu.yaml", {"data.intrinsics=[570.3, 570.4, 320, 240]"})
+          .data.preprocess.intrinsics;
+  EXPECT_DOUBLE_EQ(given.fx, 570.3);
+  EXPECT_DOUBLE_EQ(given.fy, 570.4);
+  EXPECT_DOUBLE_EQ(given.cx, 320);
+  EXPECT_DOUBLE_EQ(given.cy, 240);
 }
 
 TEST(Experiment, EveryUnknownKeyIsListedAtOnce) {
