@@ -9,6 +9,7 @@
 #include "datasets/provenance.h"
 #include "datasets/umd_dataset.h"
 #include "eval/report.h"
+#include "eval/zoom_pass.h"
 #include "train/progress.h"
 #include "train/trained_model.h"
 
@@ -34,6 +35,7 @@ void run_eval(const EvalArgs& args) {
                                                             : ex.output_dir;
   datasets::DatasetOptions data_options = ex.data;
   data_options.flip = false;
+  data_options.object_zoom = 0;  // frames are scored whole (a zoomed second pass is eval.zoom's)
   data_options.side = datasets::parse_side(args.side.empty() ? ex.eval.side : args.side);
   datasets::UmdDataset data(data_options);
   const int limit = args.limit >= 0 ? args.limit : ex.eval.limit;
@@ -71,6 +73,13 @@ void run_eval(const EvalArgs& args) {
     const datasets::FullResolutionLabels full = data.full_resolution_labels(i);
     const Tensor image = sample.image.reshape({1, 3, sample.image.size(1), sample.image.size(2)});
     AffordanceMaps maps = trained.model->infer(image, sample.scale, full.label.rows, full.label.cols);
+    if (ex.eval.zoom > 1.f) {
+      const datasets::FrameRecord& record = data.frame(i);
+      const datasets::RawFrame raw = datasets::read_raw_frame(
+          datasets::frame_paths(data.root(), record.tool, record.frame), data_options.expected_width,
+          data_options.expected_height);
+      maps = eval::zoom_pass(*trained.model, raw, data_options.preprocess, std::move(maps), ex.eval.zoom);
+    }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     inference_seconds += seconds;
     eval::EvalImage scored;

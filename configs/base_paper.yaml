@@ -3,7 +3,7 @@
 # VGG-16 at width 1 and 600 px is slow on a CPU (seconds per iteration): the *_cpu.yaml twins are the defaults.
 data:
   kind: umd
-  root: data/umd_synth/part-affordance-dataset   # the embedded synthetic dataset (affctx synth); point at real UMD
+  root: data/umd_synth3d/part-affordance-dataset   # the embedded synthetic dataset (affctx synth); point at real UMD
   split: category               # category | instance | novel | image
   image_test_fraction: 0.3      # only for split: image
   split_seed: 0                 # only for split: image
@@ -14,6 +14,7 @@ data:
   shorter_side: 600
   max_side: 1000
   flip: true                    # horizontal flips double the training set
+  object_zoom: 0                # > 1: epochs also hold every frame zoomed onto its object this much (0: none, paper)
   scale_jitter: [1.0, 1.0]      # training zoom about the object, log-uniform in [lo, hi]; [1, 1]: none (paper)
   skip_bad: false               # true: warn and skip unreadable frames instead of stopping
   cache_dir: ""                 # non-empty: cache the preprocessed dataset in HDF5 there
@@ -97,3 +98,4 @@ eval:
   side: test
   limit: 0                      # 0: every image
   overlays: 8
+  zoom: 0                       # > 1: a second pass on the window zoomed this much onto the top detection (0: none)

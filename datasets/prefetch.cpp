@@ -6,9 +6,12 @@ namespace affctx::datasets {
 
 std::vector<SampleRef> epoch_order(const UmdDataset& dataset, Rng* rng) {
   std::vector<SampleRef> order;
+  const bool zoom = dataset.options().object_zoom > 1.f;
   for (size_t i = 0; i < dataset.size(); ++i) {
     order.push_back({i, false});
     if (dataset.options().flip) order.push_back({i, true});
+    if (zoom) order.push_back({i, false, true});
+    if (zoom && dataset.options().flip) order.push_back({i, true, true});
   }
   if (rng) {
     for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng->next() % i]);
@@ -39,7 +42,7 @@ void Prefetcher::run() {
     }
     const SampleRef ref = order_[position];
     try {
-      UmdSample sample = dataset_.get(ref.index, ref.flip);
+      UmdSample sample = dataset_.get(ref.index, ref.flip, ref.zoom);
       std::lock_guard<std::mutex> lock(mutex_);
       ready_.push_back(std::move(sample));
     } catch (const BadFrameError& e) {

@@ -20,9 +20,11 @@ namespace affctx::datasets {
 struct SampleRef {
   size_t index = 0;
   bool flip = false;
+  bool zoom = false;  // zoomed onto the object (DatasetOptions::object_zoom)
 };
 
-// Every frame once, or twice (plain and flipped) when the dataset's options say flip; shuffled with `rng` when it
+// Every frame once, twice (plain and flipped) when the dataset's options say flip, and each of those also zoomed
+// when they set object_zoom; shuffled with `rng` when it
 // is given (a Fisher-Yates on raw engine output, so the order depends only on the Rng state), else in order.
 std::vector<SampleRef> epoch_order(const UmdDataset& dataset, Rng* rng);
 

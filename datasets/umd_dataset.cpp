@@ -1,6 +1,7 @@
 #include "datasets/umd_dataset.h"
 
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
 #include <sstream>
 
@@ -33,54 +34,71 @@ std::string UmdDataset::cache_key() const {
   key << "affctx-umd-sample-v1 root=" << (error ? root_ : canonical.string()) << " shorter_side=" << p.shorter_side
       << " max_side=" << p.max_side << " depth=" << depth_mode_name(p.depth_mode);
   if (p.depth_mode == DepthMode::kFixed) key << " range_mm=" << p.fixed_min_mm << ".." << p.fixed_max_mm;
-  if (p.depth_mode == DepthMode::kTable) key << " table_max_height_mm=" << p.table_max_height_mm;
+  if (p.depth_mode == DepthMode::kTable) {
+    // The fit's version: samples preprocessed by an earlier fit (support_plane_v1 replaced a least-squares table
+    // plane over pixel coordinates) are not reused.
+    const CameraIntrinsics& k = p.intrinsics;
+    key << " table_max_height_mm=" << p.table_max_height_mm << " fit=support_plane_v1" << std::setprecision(10)
+        << " intrinsics=" << k.fx << "," << k.fy << "," << k.cx << "," << k.cy;
+  }
   key << " size=" << options_.expected_width << "x" << options_.expected_height;
   return key.str();
 }
 
-UmdSample UmdDataset::preprocess_frame(size_t i) const {
+UmdSample UmdDataset::preprocess_frame(size_t i, bool zoom) const {
   const FrameRecord& record = frames_.at(i);
   const FramePaths paths = frame_paths(root_, record.tool, record.frame);
   const RawFrame raw = read_raw_frame(paths, options_.expected_width, options_.expected_height);
 
   UmdSample sample;
-  sample.id = record.id;
+  sample.id = zoom ? zoomed_id(record.id) : record.id;
   sample.category = record.category;
   sample.category_index = record.category_index;
-  sample.original_width = raw.bgr.cols;
-  sample.original_height = raw.bgr.rows;
-  const Box original_box = tight_box(raw.label);
-  sample.attributes = attributes_present(raw.label);
-
-  sample.scale = resize_scale(raw.bgr.cols, raw.bgr.rows, options_.preprocess);
-  const cv::Size size = scaled_size(raw.bgr.cols, raw.bgr.rows, sample.scale);
   bool table_found = true;
-  sample.image =
-      image_to_tensor(resize_image(make_rgbd_input(raw.bgr, raw.depth, options_.preprocess, &table_found), size));
+  // Depth is normalised over the whole frame (the support plane needs it), then the window is cut out.
+  const cv::Mat input = make_rgbd_input(raw.bgr, raw.depth, options_.preprocess, &table_found);
   if (!table_found)
-    std::cerr << "affctx: warning: " << paths.depth << ": no table plane found in the depth (too few valid pixels, "
-              << "or all on one line); its depth channel is 0\n";
-  sample.label = resize_labels(raw.label, size);
-  for (const cv::Mat& rank : raw.ranks) sample.ranks.push_back(resize_labels(rank, size));
+    std::cerr << "affctx: warning: " << paths.depth << ": no support plane found in the depth (too few valid "
+              << "pixels, or none on a plane facing the camera); its depth channel is 0\n";
+  const cv::Rect window = zoom_window(tight_box(raw.label), raw.bgr.cols, raw.bgr.rows, zoom ? options_.object_zoom : 0.f);
+  const cv::Mat label = raw.label(window);
+  sample.original_width = window.width;
+  sample.original_height = window.height;
+  const Box original_box = tight_box(label);
+  sample.attributes = attributes_present(label);
+
+  sample.scale = resize_scale(window.width, window.height, options_.preprocess);
+  const cv::Size size = scaled_size(window.width, window.height, sample.scale);
+  sample.image = image_to_tensor(resize_image(input(window), size));
+  sample.label = resize_labels(label, size);
+  for (const cv::Mat& rank : raw.ranks) sample.ranks.push_back(resize_labels(rank(window), size));
   // The box comes from the full-resolution label, scaled: exact, where the nearest-neighbour map is not.
   sample.box = scale_box(original_box, sample.scale);
   return sample;
 }
 
-UmdSample UmdDataset::get(size_t i, bool flip) const {
+std::string UmdDataset::zoomed_id(const std::string& id) const {
+  std::ostringstream out;
+  out << id << "@zoom" << options_.object_zoom;
+  return out.str();
+}
+
+UmdSample UmdDataset::get(size_t i, bool flip, bool zoom) const {
+  if (zoom && !(options_.object_zoom > 1.f))
+    throw std::invalid_argument("UmdDataset::get: a zoomed sample needs object_zoom > 1");
   const FrameRecord& record = frames_.at(i);
   UmdSample sample;
   if (cache_) {
     const FramePaths paths = frame_paths(root_, record.tool, record.frame);
     const std::string stamp = source_stamp({paths.rgb, paths.depth, paths.label, paths.label_rank});
-    if (auto cached = cache_->load(record.id, stamp)) {
+    if (auto cached = cache_->load(zoom ? zoomed_id(record.id) : record.id, stamp)) {
       sample = std::move(*cached);
     } else {
-      sample = preprocess_frame(i);
+      sample = preprocess_frame(i, zoom);
       cache_->store(sample, stamp);
     }
   } else {
-    sample = preprocess_frame(i);
+    sample = preprocess_frame(i, zoom);
   }
   return flip ? flip_sample(sample) : sample;
 }

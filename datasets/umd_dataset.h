@@ -22,6 +22,9 @@ struct DatasetOptions {
   Side side = Side::kTrain;
   PreprocessOptions preprocess;
   bool flip = false;       // epochs hold every frame twice, plain and mirrored (the paper's x2 training set)
+  // > 1: epochs also hold every frame zoomed onto its object by this factor (a window of the full-resolution frame,
+  // zoom_window), so that small objects are also seen at the detail a zoomed second pass gives (eval.zoom)
+  float object_zoom = 0;
   bool skip_bad = false;   // a bad frame is a warning and skipped (counted in bad_frame_summary()), not an error
   int expected_width = kUmdWidth;    // every file of a frame must have this size
   int expected_height = kUmdHeight;
@@ -48,7 +51,9 @@ class UmdDataset {
   // Frame i preprocessed, mirrored when `flip`. Throws BadFrameError naming the file when the frame is unusable
   // (missing/corrupt file, wrong size or type, no gt_label, no object pixels) whatever skip_bad says: skipping
   // is the caller's choice (the Prefetcher skips and calls record_bad_frame when skip_bad is set).
-  UmdSample get(size_t i, bool flip = false) const;
+  // With `zoom`, the frame's window zoom_window(box, options().object_zoom) instead of the whole frame (its depth
+  // normalised over the whole frame first, as inference does).
+  UmdSample get(size_t i, bool flip = false, bool zoom = false) const;
   // The original-resolution label and ranks of frame i (mirrored when `flip`), for evaluation at full size.
   FullResolutionLabels full_resolution_labels(size_t i, bool flip = false) const;
 
@@ -62,7 +67,8 @@ class UmdDataset {
   std::string cache_key() const;
 
  private:
-  UmdSample preprocess_frame(size_t i) const;
+  UmdSample preprocess_frame(size_t i, bool zoom) const;
+  std::string zoomed_id(const std::string& id) const;  // the cache's name of a zoomed sample
 
   DatasetOptions options_;
   std::string root_;

@@ -14,7 +14,7 @@ usage() {
 usage: scripts/ablation.sh [options]
   --seeds LIST      comma-separated training seeds, e.g. 1,2,3 (default: 1)
   --paper           the paper-scale configs (configs/<variant>.yaml) instead of the CPU-scale *_cpu.yaml
-  --data DIR        dataset root (default: data/umd_synth/part-affordance-dataset, written by
+  --data DIR        dataset root (default: data/umd_synth3d/part-affordance-dataset, written by
                     `affctx synth` when missing)
   --out DIR         sweep folder (default: runs/ablation)
   --set KEY=VALUE   config override passed to every training run (repeatable), e.g. solver.iterations=20
@@ -33,7 +33,7 @@ die() {
 }
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-default_data="data/umd_synth/part-affordance-dataset"
+default_data="data/umd_synth3d/part-affordance-dataset"
 seeds_text="1"
 paper=0
 data=""

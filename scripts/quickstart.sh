@@ -9,7 +9,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 config="${AFFCTX_CONFIG:-configs/affcontext_cpu.yaml}"
-data="${AFFCTX_DATA:-data/umd_synth/part-affordance-dataset}"
+data="${AFFCTX_DATA:-data/umd_synth3d/part-affordance-dataset}"
 bin="${AFFCTX_BUILD_DIR:-$root/build}/affctx"
 name="$(basename "$config" .yaml)"
 run="runs/$name"

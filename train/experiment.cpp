@@ -110,9 +110,24 @@ datasets::DatasetOptions read_data(Config& c, const std::filesystem::path& confi
     throw ConfigError(c.origin("data.frame_size") + ": data.frame_size: expected [width, height] with both >= 1");
   d.expected_width = frame_size[0];
   d.expected_height = frame_size[1];
+  // The depth camera's pinhole intrinsics in pixels of frames of data.frame_size (table mode back-projects depth
+  // with them). Default: the Kinect's at 640x480 scaled to the frame size, as a smaller synthetic frame is the
+  // 640x480 view resized (pixel centres: cx = (319.5 + 0.5) * scale - 0.5).
+  const double scale_x = d.expected_width / 640.0, scale_y = d.expected_height / 480.0;
+  const datasets::CameraIntrinsics kinect;
+  const std::vector<double> k = c.get<std::vector<double>>(
+      "data.intrinsics", {kinect.fx * scale_x, kinect.fy * scale_y, (kinect.cx + 0.5) * scale_x - 0.5,
+                          (kinect.cy + 0.5) * scale_y - 0.5});
+  if (k.size() != 4 || !(k[0] > 0) || !(k[1] > 0) || !(k[2] >= 0 && k[2] <= d.expected_width) ||
+      !(k[3] >= 0 && k[3] <= d.expected_height))
+    throw ConfigError(c.origin("data.intrinsics") + ": data.intrinsics: expected [fx, fy, cx, cy] in pixels with " +
+                      "fx, fy > 0, 0 <= cx <= " + std::to_string(d.expected_width) + " and 0 <= cy <= " +
+                      std::to_string(d.expected_height) + " (data.frame_size)");
+  d.preprocess.intrinsics = {k[0], k[1], k[2], k[3]};
   d.preprocess.shorter_side = c.get<int>("data.shorter_side", 600, 16, 4096);
   d.preprocess.max_side = c.get<int>("data.max_side", 1000, 16, 8192);
   d.flip = c.get<bool>("data.flip", true);
+  d.object_zoom = static_cast<float>(c.get<double>("data.object_zoom", 0.0, 0.0, 8.0));
   d.skip_bad = c.get<bool>("data.skip_bad", false);
   d.cache_dir = c.get<std::string>("data.cache_dir", "");
   (void)config_path;
@@ -161,6 +176,7 @@ Experiment read_experiment(Config& c, const std::filesystem::path& config_path) 
   e.eval.side = c.get<std::string>("eval.side", "test", {"test", "train"});
   e.eval.limit = c.get<int>("eval.limit", 0, 0, 100000000);
   e.eval.overlays = c.get<int>("eval.overlays", 8, 0, 100000);
+  e.eval.zoom = static_cast<float>(c.get<double>("eval.zoom", 0.0, 0.0, 8.0));
   c.check_unused();
   e.resolved_yaml = c.resolved_yaml();
   return e;

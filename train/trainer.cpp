@@ -52,7 +52,7 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
   data_options.side = datasets::Side::kTrain;
   datasets::UmdDataset data(data_options);
   if (data.size() == 0) throw std::runtime_error("train: the training side of the split has no frames (" + data.root() + ")");
-  const int64_t per_epoch = static_cast<int64_t>(data.size()) * (data_options.flip ? 2 : 1);
+  const int64_t per_epoch = static_cast<int64_t>(datasets::epoch_order(data, nullptr).size());
   const int64_t total = ex.solver.iterations > 0 ? ex.solver.iterations : per_epoch * ex.solver.epochs;
 
   Rng init_rng(ex.seed);

@@ -51,9 +51,7 @@ TEST_F(DatasetTest, RoundTripReturnsWhatTheGeneratorWrote) {
     ASSERT_EQ(dataset.size(), (side == Side::kTrain ? 8u : 9u) * 2);
     for (size_t i = 0; i < dataset.size(); ++i) {
       const FrameRecord& record = dataset.frame(i);
-      const Tool tool = synth_tool(record.category, 1, synth_.seed);
-      const RawFrame written = render_frame(tool, record.tool, record.frame, synth_.frames_per_tool, synth_.seed,
-                                            kWidth, kHeight);
+      const RawFrame written = synth_frame(synth_, record.category, 1, record.frame);
       const UmdSample sample = dataset.get(i);
       EXPECT_EQ(sample.id, record.id);
       ASSERT_EQ(sample.label.size(), cv::Size(kWidth, kHeight));
@@ -182,6 +180,43 @@ TEST_F(DatasetTest, CacheReturnsIdenticalSamplesAndNoticesChangedSettings) {
   std::ofstream(cache_file, std::ios::trunc) << "garbage";
   const UmdDataset rebuilt(o);
   EXPECT_EQ(rebuilt.get(1).image.shape(), (Shape{3, 24, 32}));
+}
+
+TEST_F(DatasetTest, TableModeCachesPerFitVersionAndIntrinsics) {
+  DatasetOptions table = options();
+  table.preprocess.depth_mode = DepthMode::kTable;
+  table.preprocess.intrinsics = {52.5, 52.5, 31.5, 23.5};  // the Kinect's at 640x480, scaled to 64x48
+  const std::string key = UmdDataset(table).cache_key();
+  EXPECT_NE(key.find("support_plane_v1"), std::string::npos) << key;
+  EXPECT_NE(key.find("intrinsics=52.5,52.5,31.5,23.5"), std::string::npos) << key;
+  DatasetOptions other = table;
+  other.preprocess.intrinsics.fx = 60;
+  EXPECT_NE(UmdDataset(other).cache_key(), key);
+  DatasetOptions minmax = options();  // the intrinsics do not matter there
+  const std::string minmax_key = UmdDataset(minmax).cache_key();
+  minmax.preprocess.intrinsics.fx = 60;
+  EXPECT_EQ(UmdDataset(minmax).cache_key(), minmax_key);
+
+  // The synthetic frame's support is found (the depth channel is not all 0) and the tool stands above it.
+  const UmdDataset dataset(table);
+  const UmdSample sample = dataset.get(0);
+  const int h = sample.label.rows, w = sample.label.cols;
+  double object = 0, background = 0;
+  int objects = 0, backgrounds = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const float depth = sample.image[static_cast<int64_t>(y) * w + x] + kDepthMean;  // channel 0
+      if (sample.label.at<uint8_t>(y, x) != 0) {
+        object += depth;
+        ++objects;
+      } else {
+        background += depth;
+        ++backgrounds;
+      }
+    }
+  ASSERT_GT(objects, 0);
+  ASSERT_GT(backgrounds, 0);
+  EXPECT_GT(object / objects, background / backgrounds + 5.0);
 }
 
 }  // namespace
