@@ -9,8 +9,9 @@ data:
   split_seed: 0                 # only for split: image
   depth_mode: minmax            # minmax (per image, over valid pixels) | fixed (depth_range_mm) | table (height)
   depth_range_mm: [300, 1500]
-  table_max_height_mm: 160      # only for depth_mode: table (height above the fitted table plane, 0..this -> 0..255)
+  table_max_height_mm: 160      # only for depth_mode: table (height above the support plane, 0..this -> 0..255)
   frame_size: [640, 480]        # width, height of every frame's files (the UMD Kinect frames)
+  intrinsics: ~                 # [fx, fy, cx, cy] px at frame_size, for depth_mode: table; ~: Kinect 640x480 scaled
   shorter_side: 600
   max_side: 1000
   flip: true                    # horizontal flips double the training set

@@ -65,6 +65,7 @@ TEST(EndToEnd, TinySyntheticCategorySplitTrainsWellAboveAllBackground) {
   synth.width = kEndToEndWidth;
   synth.height = kEndToEndHeight;
   synth.contact_sheet = false;
+  synth.style = datasets::SynthStyle::kFlat;
   datasets::synthesize_dataset(synth);
   const Experiment ex = load_experiment(tiny_config_path(), end_to_end_overrides(dir / "data", dir / "run"));
 

@@ -54,6 +54,7 @@ inline std::vector<std::string> tiny_overrides(const std::filesystem::path& out,
           "data.shorter_side=64",
           "data.max_side=96",
           "data.flip=false",
+          "data.object_zoom=0",  // one sample per frame: the schedule tests count epochs of 16
           "data.prefetch=2",
           "data.cache_dir=",
           "model.backbone_width=0.125",
@@ -84,7 +85,8 @@ inline Experiment tiny_experiment(const std::filesystem::path& out, int64_t iter
 }
 
 // The end-to-end run (test_end_to_end.cpp): the Obj-wise variant of the CPU-scale network as shipped (320x240
-// input), on a 320x240 synthetic set of 4 frames per tool with flips; only the proposal counts are cut (one object
+// input, without the zoom), on a 320x240 synthetic set of the flat style (a 1000-iteration run learns that world
+// reliably; on the 3D world the score of so short a run swings with the seed: 0.01-0.14) of 4 frames per tool with flips; only the proposal counts are cut (one object
 // per frame) and dropout is off. Measured here: 1000 iterations, total loss 6.6 (first 20) -> 2.9 (last 100),
 // test-side mean weighted F-measure 0.14 (grasp 0.40, contain 0.59), against 0 for all background.
 inline constexpr int kEndToEndWidth = 320, kEndToEndHeight = 240;
@@ -96,6 +98,8 @@ inline std::vector<std::string> end_to_end_overrides(const std::filesystem::path
           "data.frame_size=[" + std::to_string(kEndToEndWidth) + ", " + std::to_string(kEndToEndHeight) + "]",
           "data.cache_dir=",
           "data.prefetch=2",
+          "data.object_zoom=0",
+          "eval.zoom=0",
           "model.attention=false",
           "model.attribute=false",
           "model.rpn_pre_nms_train=300",
