@@ -52,7 +52,9 @@ TEST(Gemm, ConcurrentCallsInsideAParallelRegion) {
   const TensorD a = random_tensor<double>({m, k}, rng), b = random_tensor<double>({k, n}, rng);
   TensorD serial({m, n});
   kernels::gemm<double>(false, false, m, n, k, 1.0, a.data(), k, b.data(), n, 0.0, serial.data(), n);
-  std::vector<TensorD> outs(copies, TensorD({m, n}));
+  // One buffer per thread: copies of one TensorD handle would share its buffer (and race).
+  std::vector<TensorD> outs;
+  for (int64_t i = 0; i < copies; ++i) outs.emplace_back(Shape{m, n});
 #pragma omp parallel for num_threads(2)
   for (int64_t i = 0; i < copies; ++i)
     kernels::gemm<double>(false, false, m, n, k, 1.0, a.data(), k, b.data(), n, 0.0, outs[i].data(), n);

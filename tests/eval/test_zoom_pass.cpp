@@ -4,29 +4,15 @@
 #include <opencv2/core.hpp>
 
 #include "eval/zoom_pass.h"
+#include "tests/small_affcontext.h"
 
 namespace affctx::eval {
 namespace {
 
-AffContextConfig small_config() {
-  AffContextConfig c;
-  c.backbone_width = 0.125;
-  c.input_std = 60;
-  c.rpn_channels = 16;
-  c.anchor_scales = {2, 4};
-  c.rpn_pre_nms_test = 100, c.rpn_post_nms_test = 20;
-  c.fc_dim = 32;
-  c.mask_channels = 16;
-  c.mask_fine_channels = 8;
-  c.deconv1 = {4, 2, 1}, c.deconv2 = {4, 2, 1}, c.deconv3 = {4, 2, 1};
-  c.score_threshold = 0.0;  // an untrained model: keep whatever it detects
-  c.max_detections = 4;
-  return c;
-}
 
 TEST(ZoomPass, ReplacesTheMapsInsideTheWindowOnly) {
   Rng init(3);
-  const AffContext model(small_config(), init);
+  const AffContext model(affctx::testing::small_affcontext_config(), init);
   datasets::RawFrame raw;
   raw.bgr = cv::Mat(96, 128, CV_8UC3);
   cv::randu(raw.bgr, 0, 255);

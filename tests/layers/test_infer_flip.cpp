@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include "layers/affcontext.h"
+#include "tests/small_affcontext.h"
 
 namespace affctx {
 namespace {
@@ -12,20 +13,8 @@ namespace {
 constexpr int kHeight = 48, kWidth = 64;
 
 AffContextConfig small_config(bool test_flip) {
-  AffContextConfig c;
-  c.backbone_width = 0.125;
-  c.input_std = 60;
-  c.rpn_channels = 16;
-  c.anchor_scales = {2, 4};
-  c.rpn_pre_nms_test = 100, c.rpn_post_nms_test = 20;
-  c.fc_dim = 32;
-  c.mask_channels = 16;
-  c.mask_fine_channels = 8;
-  c.deconv1 = {4, 2, 1}, c.deconv2 = {4, 2, 1}, c.deconv3 = {4, 2, 1};
-  c.score_threshold = 0.0;  // several detections overlap, so the max/min combining is exercised too
-  c.max_detections = 4;
-  c.test_flip = test_flip;
-  return c;
+  // several detections overlap, so the max/min combining is exercised too
+  return testing::small_affcontext_config(test_flip);
 }
 
 Tensor random_image(uint64_t seed) {
