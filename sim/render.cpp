@@ -410,6 +410,7 @@ RenderedFrame render_frame(const Scene& scene, const FrameState& state, uint64_t
   const World w = prepare(scene, state);
   const Eigen::Matrix3d world_from_camera_r = scene.world_from_camera.linear();
   const Light& light = scene.light;
+  const Pose tool_from_world = state.world_from_tool.inverse();  // once per frame, not per tool pixel
 
   RenderedFrame out;
   out.label = cv::Mat(height, width, CV_8U, cv::Scalar(0));
@@ -443,7 +444,7 @@ RenderedFrame render_frame(const Scene& scene, const FrameState& state, uint64_t
       } else {
         const ToolPart& part = *w.parts[hit.part].part;
         const std::array<uint8_t, 7>* ranks = nullptr;
-        const Vec3 p_tool = state.world_from_tool.inverse() * hit.point;
+        const Vec3 p_tool = tool_from_world * hit.point;
         out.label.at<uint8_t>(v, u) = static_cast<uint8_t>(part_label_at(part, p_tool, &ranks));
         for (int a = 0; a < 7; ++a) out.ranks[a].at<uint8_t>(v, u) = (*ranks)[a];
         out.part.at<int16_t>(v, u) = static_cast<int16_t>(hit.part);
