@@ -75,7 +75,7 @@ affctx_library(affctx_sim sim affctx_autograd Eigen3::Eigen ${OpenCV_LIBS} nlohm
 affctx_library(affctx_datasets datasets affctx_layers affctx_sim ${OpenCV_LIBS} PkgConfig::MATIO
                HDF5::HDF5 Threads::Threads nlohmann_json::nlohmann_json)
 affctx_library(affctx_train train affctx_layers affctx_datasets yaml-cpp ${OpenCV_LIBS} HDF5::HDF5)
-affctx_library(affctx_eval eval affctx_layers affctx_datasets ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+affctx_library(affctx_eval eval affctx_train affctx_layers affctx_datasets ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 affctx_library(affctx_arm arm affctx_train affctx_datasets affctx_sim Ceres::ceres yaml-cpp nlohmann_json::nlohmann_json)
 
 # The paper's published numbers travel with the binary: copied next to it and installed with it.

@@ -37,6 +37,26 @@ auto rethrow_as_bad_frame(const std::string& path, F&& read) {
   }
 }
 
+cv::Mat read_colour(const std::string& path) {
+  check_exists(path);
+  cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
+  if (bgr.empty()) throw BadFrameError(path, "'" + path + "': cannot decode the colour image");
+  return bgr;
+}
+
+cv::Mat read_depth(const std::string& path) {
+  check_exists(path);
+  cv::Mat depth = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (depth.empty()) throw BadFrameError(path, "'" + path + "': cannot decode the depth map");
+  if (depth.type() != CV_16U) {
+    throw BadFrameError(path, "'" + path + "': depth must be a single-channel 16-bit PNG, got " +
+                                  std::to_string(depth.channels()) + " channel(s) of " +
+                                  std::to_string(depth.elemSize1() * 8) + " bits");
+  }
+  return depth;
+}
+
+
 }  // namespace
 
 cv::Mat read_label_file(const std::string& path, int width, int height) {
@@ -47,21 +67,27 @@ std::vector<cv::Mat> read_rank_file(const std::string& path, int width, int heig
   return rethrow_as_bad_frame(path, [&] { return read_rank_mat(path, height, width); });
 }
 
+RgbdImage read_rgbd(const std::string& rgb_path, const std::string& depth_path) {
+  RgbdImage image;
+  image.bgr = read_colour(rgb_path);
+  image.depth = read_depth(depth_path);
+  check_size(depth_path, image.depth, image.bgr.cols, image.bgr.rows,
+             "the depth map (it must match its colour image)");
+  return image;
+}
+
+void write_image_atomically(const std::filesystem::path& path, const cv::Mat& image, const std::vector<int>& params) {
+  if (!path.parent_path().empty()) std::filesystem::create_directories(path.parent_path());
+  write_atomically(path, [&](const std::filesystem::path& temp) {
+    if (!cv::imwrite(temp.string(), image, params)) throw std::runtime_error("cannot write '" + path.string() + "'");
+  });
+}
+
 RawFrame read_raw_frame(const FramePaths& paths, int width, int height) {
   RawFrame frame;
-  check_exists(paths.rgb);
-  frame.bgr = cv::imread(paths.rgb, cv::IMREAD_COLOR);
-  if (frame.bgr.empty()) throw BadFrameError(paths.rgb, "'" + paths.rgb + "': cannot decode the colour image");
+  frame.bgr = read_colour(paths.rgb);
   check_size(paths.rgb, frame.bgr, width, height, "the colour image");
-
-  check_exists(paths.depth);
-  frame.depth = cv::imread(paths.depth, cv::IMREAD_UNCHANGED);
-  if (frame.depth.empty()) throw BadFrameError(paths.depth, "'" + paths.depth + "': cannot decode the depth image");
-  if (frame.depth.type() != CV_16U) {
-    throw BadFrameError(paths.depth, "'" + paths.depth + "': depth must be a single-channel 16-bit PNG, got " +
-                                         std::to_string(frame.depth.channels()) + " channel(s) of " +
-                                         std::to_string(frame.depth.elemSize1() * 8) + " bits");
-  }
+  frame.depth = read_depth(paths.depth);
   check_size(paths.depth, frame.depth, width, height, "the depth map");
 
   frame.label = read_label_file(paths.label, width, height);
@@ -74,13 +100,8 @@ RawFrame read_raw_frame(const FramePaths& paths, int width, int height) {
 
 void write_raw_frame(const FramePaths& paths, const RawFrame& frame, MatVersion mat_version) {
   std::filesystem::create_directories(std::filesystem::path(paths.rgb).parent_path());
-  const auto write_image = [](const std::string& path, const cv::Mat& image, const std::vector<int>& params) {
-    write_atomically(path, [&](const std::string& temp) {
-      if (!cv::imwrite(temp, image, params)) throw std::runtime_error("cannot write '" + path + "'");
-    });
-  };
-  write_image(paths.rgb, frame.bgr, {cv::IMWRITE_JPEG_QUALITY, 95});
-  write_image(paths.depth, frame.depth, {});
+  write_image_atomically(paths.rgb, frame.bgr, {cv::IMWRITE_JPEG_QUALITY, 95});
+  write_image_atomically(paths.depth, frame.depth);
   write_label_mat(paths.label, frame.label, mat_version);
   write_rank_mat(paths.label_rank, frame.ranks, mat_version);
 }

@@ -2,6 +2,7 @@
 // failure is a BadFrameError that names the offending file, so a loader can either stop or skip the frame.
 #pragma once
 
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -33,6 +34,18 @@ struct RawFrame {
 // Reads and checks the four files of a frame; each must be width x height (the real dataset: 640x480).
 // Throws BadFrameError naming the file that is missing, corrupt, of the wrong size or type, lacks gt_label, or
 // whose gt_label has no object pixels (every UMD frame shows one object).
+// A colour image and its registered depth map, of any size (what a camera gives): the colour decoded as BGR, the
+// depth a single-channel 16-bit PNG in millimetres of the same size. Throws BadFrameError naming the file.
+struct RgbdImage {
+  cv::Mat bgr;    // CV_8UC3
+  cv::Mat depth;  // CV_16U, millimetres, 0 = missing
+};
+RgbdImage read_rgbd(const std::string& rgb_path, const std::string& depth_path);
+
+// Writes an image with cv::imwrite (format from the extension) atomically, creating the folder; throws
+// std::runtime_error naming the file.
+void write_image_atomically(const std::filesystem::path& path, const cv::Mat& image, const std::vector<int>& params = {});
+
 RawFrame read_raw_frame(const FramePaths& paths, int width = kUmdWidth, int height = kUmdHeight);
 
 // Reads only the label map (for statistics and full-resolution evaluation), with the same checks.

@@ -13,6 +13,14 @@
 
 namespace affctx::datasets {
 
+CameraIntrinsics scale_intrinsics(const CameraIntrinsics& k, int from_w, int from_h, int to_w, int to_h) {
+  if (from_w < 1 || from_h < 1 || to_w < 1 || to_h < 1)
+    throw std::invalid_argument("scale_intrinsics: image sizes must be at least 1x1");
+  const double sx = static_cast<double>(to_w) / from_w, sy = static_cast<double>(to_h) / from_h;
+  return {k.fx * sx, k.fy * sy, (k.cx + 0.5) * sx - 0.5, (k.cy + 0.5) * sy - 0.5};
+}
+
+
 DepthMode parse_depth_mode(const std::string& text) {
   if (text == "minmax") return DepthMode::kMinMax;
   if (text == "fixed") return DepthMode::kFixed;

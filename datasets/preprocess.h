@@ -34,6 +34,10 @@ struct CameraIntrinsics {
   double fx = 525, fy = 525, cx = 319.5, cy = 239.5;
 };
 
+// The intrinsics of the same view resized from from_w x from_h to to_w x to_h pixels (pixel centres stay centres:
+// cx' = (cx + 0.5) * to_w / from_w - 0.5). Throws std::invalid_argument on a size < 1.
+CameraIntrinsics scale_intrinsics(const CameraIntrinsics& k, int from_w, int from_h, int to_w, int to_h);
+
 struct PreprocessOptions {
   int shorter_side = 600;  // public code: 600
   int max_side = 1000;     // public code: 1000

@@ -23,7 +23,7 @@ affctx_test(train affctx_train affctx_datasets affctx_eval)
 if(TARGET test_train)  # the command tests run the built `affctx train`
   add_dependencies(test_train affctx)
 endif()
-affctx_test(eval affctx_eval)
+affctx_test(eval affctx_eval affctx_train)
 if(TARGET test_eval)  # the command tests run the built `affctx wfb` and `affctx tables`
   add_dependencies(test_eval affctx)
 endif()

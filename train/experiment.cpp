@@ -113,11 +113,10 @@ datasets::DatasetOptions read_data(Config& c, const std::filesystem::path& confi
   // The depth camera's pinhole intrinsics in pixels of frames of data.frame_size (table mode back-projects depth
   // with them). Default: the Kinect's at 640x480 scaled to the frame size, as a smaller synthetic frame is the
   // 640x480 view resized (pixel centres: cx = (319.5 + 0.5) * scale - 0.5).
-  const double scale_x = d.expected_width / 640.0, scale_y = d.expected_height / 480.0;
-  const datasets::CameraIntrinsics kinect;
-  const std::vector<double> k = c.get<std::vector<double>>(
-      "data.intrinsics", {kinect.fx * scale_x, kinect.fy * scale_y, (kinect.cx + 0.5) * scale_x - 0.5,
-                          (kinect.cy + 0.5) * scale_y - 0.5});
+  const datasets::CameraIntrinsics kinect =
+      datasets::scale_intrinsics(datasets::CameraIntrinsics{}, 640, 480, d.expected_width, d.expected_height);
+  const std::vector<double> k =
+      c.get<std::vector<double>>("data.intrinsics", {kinect.fx, kinect.fy, kinect.cx, kinect.cy});
   if (k.size() != 4 || !(k[0] > 0) || !(k[1] > 0) || !(k[2] >= 0 && k[2] <= d.expected_width) ||
       !(k[3] >= 0 && k[3] <= d.expected_height))
     throw ConfigError(c.origin("data.intrinsics") + ": data.intrinsics: expected [fx, fy, cx, cy] in pixels with " +

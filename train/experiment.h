@@ -35,7 +35,7 @@ struct EvalSpec {
   std::string side = "test";
   int limit = 0;
   int overlays = 8;
-  float zoom = 0;  // > 1: a second pass on the window zoomed this much onto the top detection (eval/zoom_pass.h)
+  float zoom = 0;  // > 1: a second pass on the window zoomed this much onto the top detection (train/zoom_pass.h)
 };
 
 struct Experiment {

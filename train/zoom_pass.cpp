@@ -1,21 +1,20 @@
-#include "eval/zoom_pass.h"
+#include "train/zoom_pass.h"
 
 #include <algorithm>
+#include <stdexcept>
 
-namespace affctx::eval {
+namespace affctx::train {
 
-AffordanceMaps zoom_pass(const AffContext& model, const datasets::RawFrame& raw,
-                         const datasets::PreprocessOptions& preprocess, AffordanceMaps first, float zoom,
-                         cv::Rect* window_out) {
-  if (window_out) *window_out = cv::Rect(0, 0, raw.bgr.cols, raw.bgr.rows);
+AffordanceMaps zoom_pass(const AffContext& model, const cv::Mat& input, const datasets::PreprocessOptions& preprocess,
+                         AffordanceMaps first, float zoom, cv::Rect* window_out) {
+  if (input.type() != CV_32FC3) throw std::invalid_argument("zoom_pass: the input must be a CV_32FC3 preprocessed frame");
+  if (window_out) *window_out = cv::Rect(0, 0, input.cols, input.rows);
   if (!(zoom > 1.f) || first.detections.empty()) return first;
   const auto top = std::max_element(first.detections.begin(), first.detections.end(),
                                     [](const Detection& a, const Detection& b) { return a.score < b.score; });
-  const cv::Rect window = datasets::zoom_window(top->box, raw.bgr.cols, raw.bgr.rows, zoom);
+  const cv::Rect window = datasets::zoom_window(top->box, input.cols, input.rows, zoom);
   if (window_out) *window_out = window;
 
-  // The whole frame is normalised (the support plane needs all of the depth), then the window is cut out.
-  const cv::Mat input = datasets::make_rgbd_input(raw.bgr, raw.depth, preprocess);
   const float scale = datasets::resize_scale(window.width, window.height, preprocess);
   const cv::Size size = datasets::scaled_size(window.width, window.height, scale);
   const Tensor image = datasets::image_to_tensor(datasets::resize_image(input(window), size));
@@ -36,4 +35,4 @@ AffordanceMaps zoom_pass(const AffContext& model, const datasets::RawFrame& raw,
   return first;
 }
 
-}  // namespace affctx::eval
+}  // namespace affctx::train

@@ -3,10 +3,11 @@
 
 #include <opencv2/core.hpp>
 
-#include "eval/zoom_pass.h"
+#include "datasets/frame_io.h"
+#include "train/zoom_pass.h"
 #include "tests/small_affcontext.h"
 
-namespace affctx::eval {
+namespace affctx::train {
 namespace {
 
 
@@ -21,6 +22,8 @@ TEST(ZoomPass, ReplacesTheMapsInsideTheWindowOnly) {
   preprocess.shorter_side = 48;
   preprocess.max_side = 64;
 
+  const cv::Mat input = datasets::make_rgbd_input(raw.bgr, raw.depth, preprocess);
+
   AffordanceMaps first;
   first.label = cv::Mat(96, 128, CV_8U, cv::Scalar(7));
   for (int a = 0; a < 7; ++a) first.probability.push_back(cv::Mat(96, 128, CV_32F, cv::Scalar(0.5f)));
@@ -32,7 +35,7 @@ TEST(ZoomPass, ReplacesTheMapsInsideTheWindowOnly) {
   first.detections = {weak, strong};
 
   cv::Rect window;
-  const AffordanceMaps refined = zoom_pass(model, raw, preprocess, first, 2.f, &window);
+  const AffordanceMaps refined = zoom_pass(model, input, preprocess, first, 2.f, &window);
   EXPECT_EQ(window, datasets::zoom_window(strong.box, 128, 96, 2.f)) << "the window is on the top detection";
   EXPECT_EQ(window.size(), cv::Size(64, 48));
   cv::Mat outside(96, 128, CV_8U, cv::Scalar(1));
@@ -42,12 +45,12 @@ TEST(ZoomPass, ReplacesTheMapsInsideTheWindowOnly) {
   EXPECT_GT(cv::countNonZero(refined.probability[2](window) != 0.5f), 0) << "inside: the second pass's maps";
   EXPECT_GE(refined.detections.size(), 2u);
 
-  const AffordanceMaps same = zoom_pass(model, raw, preprocess, first, 1.f);
+  const AffordanceMaps same = zoom_pass(model, input, preprocess, first, 1.f);
   EXPECT_EQ(cv::countNonZero(same.label != first.label), 0) << "zoom 1: no second pass";
   AffordanceMaps none = first;
   none.detections.clear();
-  EXPECT_EQ(cv::countNonZero(zoom_pass(model, raw, preprocess, none, 2.f).label != 7), 0) << "no detection: none";
+  EXPECT_EQ(cv::countNonZero(zoom_pass(model, input, preprocess, none, 2.f).label != 7), 0) << "no detection: none";
 }
 
 }  // namespace
-}  // namespace affctx::eval
+}  // namespace affctx::train

@@ -1,0 +1,96 @@
+#include "eval/evaluate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <ostream>
+#include <stdexcept>
+
+#include "datasets/provenance.h"
+#include "datasets/umd_dataset.h"
+#include "eval/report.h"
+#include "train/progress.h"
+
+namespace affctx::eval {
+
+nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptions& options) {
+  if (options.out_dir.empty()) throw std::invalid_argument("evaluate: no output folder");
+  const train::Experiment& ex = predictor.experiment();
+  datasets::DatasetOptions data_options = ex.data;
+  data_options.flip = false;
+  data_options.object_zoom = 0;  // frames are scored whole (a zoomed second pass is the Predictor's)
+  data_options.cache_dir.clear();  // the Predictor preprocesses each frame as it would a camera's
+  data_options.side = datasets::parse_side(options.side.empty() ? ex.eval.side : options.side);
+  const datasets::UmdDataset data(data_options);
+  const int limit = options.limit >= 0 ? options.limit : ex.eval.limit;
+  const size_t count = limit > 0 ? std::min<size_t>(data.size(), static_cast<size_t>(limit)) : data.size();
+  if (count == 0)
+    throw std::runtime_error("eval: the " + datasets::side_name(data_options.side) +
+                             " side of the split has no frames (" + data.root() + ")");
+
+  RunInfo info;
+  info.method = ex.model.variant_name();
+  info.variant = {{"attention", ex.model.attention}, {"attribute", ex.model.attribute},
+                  {"mask_loss", ex.model.mask_loss}, {"multi", ex.model.multi},
+                  {"config", ex.config_path.string()}, {"weights", predictor.weights().string()}};
+  info.data_kind = datasets::is_synthetic_dataset(data.root()) ? "synthetic" : "umd";
+  info.split = data_options.split.name;
+  info.side = datasets::side_name(data_options.side);
+  ReportOptions report_options;
+  report_options.legacy_umd_averaging = options.legacy_umd_averaging;
+  const int overlays = options.overlays >= 0 ? options.overlays : ex.eval.overlays;
+  report_options.overlay_limit = overlays;
+  report_options.overlay_every = overlays > 0 ? std::max<int>(1, static_cast<int>(count) / overlays) : 0;
+  EvalReport report(options.out_dir, info, report_options);
+
+  std::ostream* log = options.log;
+  if (log)
+    *log << "affctx eval: " << info.method << " (" << predictor.weights().string() << ") on " << count << " "
+         << info.side << " frames of " << data.root() << " [" << info.data_kind << ", split " << info.split << "]\n";
+  std::unique_ptr<train::Progress> progress;
+  if (log) {
+    train::ProgressOptions progress_options;
+    progress_options.total_iterations = static_cast<int64_t>(count);
+    progress_options.log_every = 50;
+    progress = std::make_unique<train::Progress>(*log, progress_options);
+  }
+  const bool ranked = ex.model.ranked();
+  double inference_seconds = 0;
+  for (size_t i = 0; i < count; ++i) {
+    const datasets::FrameRecord& record = data.frame(i);
+    const datasets::FramePaths paths = datasets::frame_paths(data.root(), record.tool, record.frame);
+    datasets::RawFrame raw = datasets::read_raw_frame(paths, data_options.expected_width, data_options.expected_height);
+    train::Prediction prediction = predictor.predict(raw.bgr, raw.depth, paths.rgb);
+    inference_seconds += prediction.seconds;
+    EvalImage scored;
+    scored.id = record.id;
+    scored.pred_label = prediction.label;
+    scored.gt_label = raw.label;
+    if (ranked) {
+      scored.prob = std::move(prediction.probability);
+      scored.gt_rank = std::move(raw.ranks);
+    }
+    const bool overlay = report_options.overlay_every > 0 && i % report_options.overlay_every == 0;
+    report.add_image(std::move(scored), overlay ? raw.bgr : cv::Mat());
+    if (progress) progress->update(static_cast<int64_t>(i + 1), {}, std::nan(""), prediction.seconds);
+  }
+  if (progress) progress->finish();
+  const nlohmann::json scores =
+      report.finish({{"timing", {{"inference_seconds", inference_seconds},
+                                 {"inference_images_per_second", count / std::max(1e-9, inference_seconds)}}},
+                     // `affctx tables --aggregate-seeds` groups runs by the fingerprint and reports the seeds
+                     {"training", {{"seed", ex.seed}, {"config_fingerprint", train::config_fingerprint(ex)}}}});
+  if (log) {
+    *log << "\nweighted F-measure (" << info.side << ", " << count << " images):\n";
+    for (const auto& key : affordance_keys()) {
+      const auto& v = scores["fmeasure"][std::string(key)];
+      *log << "  " << key << ": " << (v.is_null() ? std::string("-") : std::to_string(v.get<double>())) << "\n";
+    }
+    const auto& avg = scores["fmeasure"]["average"];
+    *log << "  average: " << (avg.is_null() ? std::string("-") : std::to_string(avg.get<double>())) << "\n";
+    *log << "inference " << count / std::max(1e-9, inference_seconds) << " images/s; results in "
+         << report.eval_dir().string() << "\n";
+  }
+  return scores;
+}
+
+}  // namespace affctx::eval

@@ -1,0 +1,30 @@
+// The evaluation of a trained run on one side of its split, as `affctx eval` runs it: every frame through the
+// Predictor (the config's preprocessing, the network and its zoomed second pass), scored against the full-
+// resolution ground truth (weighted F-measure, and the ranked one for ranked variants), written as DIR/eval/
+// (eval/report.h), with progress on `log`.
+#pragma once
+
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "train/predictor.h"
+
+namespace affctx::eval {
+
+struct EvaluationOptions {
+  std::filesystem::path out_dir;  // DIR of DIR/eval/ (required)
+  std::string side;               // "test" | "train"; empty: the config's eval.side
+  int limit = -1;                 // first N frames only; < 0: the config's eval.limit; 0: all
+  int overlays = -1;              // qualitative overlays; < 0: the config's eval.overlays
+  bool legacy_umd_averaging = false;
+  std::ostream* log = nullptr;    // progress and the summary; nullptr: quiet
+};
+
+// Returns the scores.json content. Throws std::runtime_error when the side has no frames, and the loader's errors
+// (naming the file) on a bad frame.
+nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptions& options);
+
+}  // namespace affctx::eval

@@ -1,0 +1,117 @@
+#include "eval/prediction_io.h"
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+#include "datasets/atomic_file.h"
+#include "datasets/frame_io.h"
+#include "eval/protocol.h"
+#include "eval/report.h"
+
+namespace affctx::eval {
+
+nlohmann::json prediction_to_json(const train::Prediction& prediction, const PredictionSource& source) {
+  nlohmann::json j;
+  j["format"] = "affctx-detections-1";
+  j["image"] = source.image;
+  j["depth"] = source.depth;
+  j["weights"] = source.weights;
+  j["width"] = prediction.label.cols;
+  j["height"] = prediction.label.rows;
+  const cv::Rect& w = prediction.zoom_window;
+  j["zoom_window"] = w.empty() ? nlohmann::json(nullptr) : nlohmann::json({w.x, w.y, w.width, w.height});
+  j["support_plane_found"] = prediction.support_plane_found;
+  j["seconds"] = prediction.seconds;
+  j["detections"] = nlohmann::json::array();
+  for (const train::PredictedObject& object : prediction.objects) {
+    nlohmann::json d;
+    d["box"] = {object.box[0], object.box[1], object.box[2], object.box[3]};
+    d["objectness"] = object.objectness;
+    d["zoomed"] = object.zoomed;
+    nlohmann::json affordances = nlohmann::json::object();
+    for (int a = 0; a < kNumAffordances; ++a)
+      affordances[std::string(affordance_keys()[a])] = {{"pixels", object.pixels[a]},
+                                                        {"mean_probability", object.mean_probability[a]}};
+    d["affordances"] = affordances;
+    j["detections"].push_back(d);
+  }
+  return j;
+}
+
+std::vector<train::PredictedObject> objects_from_json(const nlohmann::json& j, const std::string& what) {
+  if (!j.is_object() || j.value("format", "") != "affctx-detections-1")
+    throw std::runtime_error(what + ": not an affctx detections file (format affctx-detections-1)");
+  std::vector<train::PredictedObject> objects;
+  try {
+    for (const auto& d : j.at("detections")) {
+      train::PredictedObject object;
+      const auto box = d.at("box").get<std::vector<float>>();
+      if (box.size() != 4) throw std::runtime_error("a box needs 4 numbers");
+      object.box = {box[0], box[1], box[2], box[3]};
+      object.objectness = d.at("objectness").get<float>();
+      object.zoomed = d.value("zoomed", false);
+      for (int a = 0; a < kNumAffordances; ++a) {
+        const auto& entry = d.at("affordances").at(std::string(affordance_keys()[a]));
+        object.pixels[a] = entry.at("pixels").get<int>();
+        object.mean_probability[a] = entry.at("mean_probability").get<float>();
+      }
+      objects.push_back(object);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(what + ": " + e.what());
+  }
+  return objects;
+}
+
+cv::Mat render_prediction(const cv::Mat& bgr, const train::Prediction& prediction) {
+  cv::Mat out = render_overlay(bgr, prediction.label);
+  const double scale = std::max(0.4, out.cols / 640.0);
+  for (size_t i = 0; i < prediction.objects.size(); ++i) {
+    const Box& b = prediction.objects[i].box;
+    const cv::Point p1(static_cast<int>(std::lround(b[0])), static_cast<int>(std::lround(b[1])));
+    const cv::Point p2(static_cast<int>(std::lround(b[2])), static_cast<int>(std::lround(b[3])));
+    cv::rectangle(out, p1, p2, cv::Scalar(255, 255, 255), 1);
+    std::ostringstream text;
+    text << "#" << i + 1 << " " << std::fixed << std::setprecision(2) << prediction.objects[i].objectness;
+    const cv::Point at(p1.x, std::max(static_cast<int>(14 * scale), p1.y - 4));
+    cv::putText(out, text.str(), at, cv::FONT_HERSHEY_SIMPLEX, 0.45 * scale, cv::Scalar(0, 0, 0), 3);
+    cv::putText(out, text.str(), at, cv::FONT_HERSHEY_SIMPLEX, 0.45 * scale, cv::Scalar(255, 255, 255), 1);
+  }
+  return out;
+}
+
+std::string describe_object(const train::PredictedObject& object, int rank) {
+  std::ostringstream line;
+  line << "#" << rank << " box [" << std::lround(object.box[0]) << " " << std::lround(object.box[1]) << " "
+       << std::lround(object.box[2]) << " " << std::lround(object.box[3]) << "] objectness " << std::fixed
+       << std::setprecision(3) << object.objectness << ":";
+  bool any = false;
+  for (int a = 0; a < kNumAffordances; ++a) {
+    if (object.pixels[a] == 0) continue;
+    line << (any ? ", " : " ") << affordance_names()[a] << " " << object.pixels[a] << " px (p "
+         << std::setprecision(2) << object.mean_probability[a] << ")";
+    any = true;
+  }
+  if (!any) line << " no affordance pixels";
+  return line.str();
+}
+
+void write_prediction(const std::filesystem::path& dir, const train::Prediction& prediction, const cv::Mat& bgr,
+                      const PredictionSource& source, bool maps) {
+  std::filesystem::create_directories(dir);
+  write_file_atomically(dir / "detections.json", prediction_to_json(prediction, source).dump(1) + "\n");
+  datasets::write_image_atomically(dir / "label.png", prediction.label);
+  datasets::write_image_atomically(dir / "overlay.png", render_prediction(bgr, prediction));
+  if (!maps) return;
+  for (size_t a = 0; a < prediction.probability.size(); ++a) {
+    cv::Mat map16;
+    prediction.probability[a].convertTo(map16, CV_16U, 65535.0);
+    datasets::write_image_atomically(dir / "maps" / (std::string(affordance_keys()[a]) + ".png"), map16);
+  }
+}
+
+}  // namespace affctx::eval

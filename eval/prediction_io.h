@@ -1,0 +1,41 @@
+// What `affctx infer` writes for one frame, as library functions (the arm's `affctx act` and the tests use them):
+//   DIR/detections.json   {"format": "affctx-detections-1", "image": .., "depth": .., "width", "height",
+//                          "weights": .., "zoom_window": [x, y, w, h] | null, "support_plane_found", "seconds",
+//                          "detections": [{"box": [x1, y1, x2, y2], "objectness", "zoomed",
+//                                          "affordances": {"grasp": {"pixels", "mean_probability"}, ...}}]}
+//                         boxes in the frame's pixels, corners inclusive; objects by objectness, highest first
+//   DIR/label.png         CV_8U label ids 0..7 (0 background), the frame's size
+//   DIR/overlay.png       the frame with the labels in the paper's colours, boxes numbered as in the JSON
+//   DIR/maps/<key>.png    with maps: each affordance's probability, 16-bit (0..65535 = 0..1)
+// Every file is written atomically.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "train/predictor.h"
+
+namespace affctx::eval {
+
+struct PredictionSource {
+  std::string image, depth, weights;  // paths, recorded in the JSON
+};
+
+nlohmann::json prediction_to_json(const train::Prediction& prediction, const PredictionSource& source);
+// The objects of a detections.json (boxes, objectness, per-affordance pixels and mean probability); throws
+// std::runtime_error naming `what` on another format or a missing key.
+std::vector<train::PredictedObject> objects_from_json(const nlohmann::json& j, const std::string& what);
+
+// The overlay: labels blended in the paper's colours, each box drawn with its rank and objectness.
+cv::Mat render_prediction(const cv::Mat& bgr, const train::Prediction& prediction);
+
+// One line per object: "#1 box [x1 y1 x2 y2] objectness 0.98: grasp 1200 px (p 0.91), ...".
+std::string describe_object(const train::PredictedObject& object, int rank);
+
+void write_prediction(const std::filesystem::path& dir, const train::Prediction& prediction, const cv::Mat& bgr,
+                      const PredictionSource& source, bool maps);
+
+}  // namespace affctx::eval
