@@ -2,6 +2,8 @@
 // tables, and `affctx tables --aggregate-seeds` through the built executable.
 #include <gtest/gtest.h>
 
+#include "tests/run_affctx.h"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -15,7 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::path(testing::TempDir()) / ("affctx_aggregate_" + name);
+  const fs::path dir = fs::path(::testing::TempDir()) / ("affctx_aggregate_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -246,13 +248,9 @@ TEST(SeedTables, RendersMeanPlusMinusStdUnderThePublishedRows) {
 }
 
 std::string run_command(const std::string& args, int* status) {
-  const std::string cmd = std::string(AFFCTX_BINARY_DIR) + "/affctx " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (pipe && fgets(buf, sizeof buf, pipe)) out += buf;
-  *status = pipe ? pclose(pipe) : -1;
-  return out;
+  const testing::Outcome outcome = testing::run_affctx(args);
+  *status = outcome.exit_code;
+  return outcome.output;
 }
 
 TEST(SeedTables, TablesCommandAggregatesSeeds) {

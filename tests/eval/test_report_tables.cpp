@@ -2,6 +2,8 @@
 // `affctx tables` commands on fixture runs written here.
 #include <gtest/gtest.h>
 
+#include "tests/run_affctx.h"
+
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -18,7 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::path(testing::TempDir()) / ("affctx_eval_" + name);
+  const fs::path dir = fs::path(::testing::TempDir()) / ("affctx_eval_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -235,13 +237,9 @@ TEST(Tables, RunErrorsNameTheFileAndKey) {
 // ---- the commands, through the built executable ----
 
 std::string run_command(const std::string& args, int* status) {
-  const std::string cmd = std::string(AFFCTX_BINARY_DIR) + "/affctx " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (pipe && fgets(buf, sizeof buf, pipe)) out += buf;
-  *status = pipe ? pclose(pipe) : -1;
-  return out;
+  const testing::Outcome outcome = testing::run_affctx(args);
+  *status = outcome.exit_code;
+  return outcome.output;
 }
 
 TEST(Commands, WfbPrintsTheScoreWithTenDecimals) {

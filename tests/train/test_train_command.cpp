@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "temp_dir.h"
+#include "tests/run_affctx.h"
 #include "tiny_run.h"
 #include "train/checkpoint.h"
 
@@ -18,26 +19,9 @@ namespace fs = std::filesystem;
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
-
-struct Outcome {
-  int exit_code = -1;
-  std::string output;
-};
-
-// Runs the built binary with `arguments` (serial OpenMP: see test_trainer.cpp) and captures stdout and stderr.
-Outcome run_affctx(const std::string& arguments) {
-  const std::string command =
-      "OMP_NUM_THREADS=1 " + quoted(AFFCTX_BINARY_DIR "/affctx") + " " + arguments + " 2>&1";
-  Outcome outcome;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return outcome;
-  char buffer[4096];
-  while (size_t n = fread(buffer, 1, sizeof(buffer), pipe)) outcome.output.append(buffer, n);
-  const int status = pclose(pipe);
-  outcome.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return outcome;
-}
+using testing::Outcome;
+using testing::quoted;
+using testing::run_affctx;
 
 // The tiny overrides minus the keys a test passes on the command line itself.
 std::string set_arguments(const std::vector<std::string>& overrides, const std::vector<std::string>& except) {
