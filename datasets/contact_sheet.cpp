@@ -1,5 +1,7 @@
 #include "datasets/contact_sheet.h"
 
+#include "datasets/label_overlay.h"
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -18,22 +20,10 @@ cv::Mat make_contact_sheet(const std::vector<ContactSheetEntry>& entries, int co
   const int thumb_height = std::max(1, thumb_width * frame.height / frame.width);
   const int caption = 16, rows = (static_cast<int>(entries.size()) + columns - 1) / columns;
   cv::Mat sheet(rows * (thumb_height + caption), columns * thumb_width, CV_8UC3, cv::Scalar(255, 255, 255));
-  const auto& colours = affordance_colours_rgb();
   for (size_t i = 0; i < entries.size(); ++i) {
     const ContactSheetEntry& entry = entries[i];
     if (entry.bgr.empty()) continue;
-    cv::Mat overlay = entry.bgr.clone();
-    for (int y = 0; y < overlay.rows; ++y) {
-      for (int x = 0; x < overlay.cols; ++x) {
-        const int id = entry.label.at<uint8_t>(y, x);
-        if (id == 0) continue;
-        cv::Vec3b& p = overlay.at<cv::Vec3b>(y, x);
-        const Rgb& c = colours[id];
-        // Half-transparent so the object stays visible under its labels.
-        p = {static_cast<uint8_t>((p[0] + c[2]) / 2), static_cast<uint8_t>((p[1] + c[1]) / 2),
-             static_cast<uint8_t>((p[2] + c[0]) / 2)};
-      }
-    }
+    const cv::Mat overlay = render_label_overlay(entry.bgr, entry.label);
     const int col = static_cast<int>(i) % columns, row = static_cast<int>(i) / columns;
     const cv::Rect cell(col * thumb_width, row * (thumb_height + caption), thumb_width, thumb_height);
     cv::resize(overlay, sheet(cell), cell.size(), 0, 0, cv::INTER_AREA);

@@ -24,15 +24,15 @@ int affordance_id(const std::string& name) {
 
 const std::array<Rgb, kNumLabels>& affordance_colours_rgb() {
   // The paper's figure legend: grasp red, cut green, scoop yellow, contain dark blue, pound purple, support
-  // orange, wrap-grasp (light) blue.
+  // orange, wrap-grasp blue (lighter than contain's, so the two stay apart).
   static const std::array<Rgb, kNumLabels> colours = {{{0, 0, 0},
-                                                       {230, 25, 25},
-                                                       {30, 200, 40},
-                                                       {250, 230, 30},
-                                                       {20, 20, 140},
-                                                       {150, 40, 190},
-                                                       {255, 140, 0},
-                                                       {60, 160, 255}}};
+                                                       {255, 0, 0},
+                                                       {0, 200, 0},
+                                                       {255, 255, 0},
+                                                       {0, 0, 139},
+                                                       {128, 0, 128},
+                                                       {255, 165, 0},
+                                                       {0, 128, 255}}};
   return colours;
 }
 

@@ -1,6 +1,8 @@
 #include "eval/report.h"
 
 #include "datasets/atomic_file.h"
+#include "datasets/label_overlay.h"
+#include "datasets/umd_format.h"
 
 #include <algorithm>
 #include <cctype>
@@ -68,40 +70,18 @@ std::string safe_file_name(const std::string& id) {
 }  // namespace
 
 const std::array<cv::Vec3b, kNumAffordances + 1>& affordance_colours_bgr() {
-  static const std::array<cv::Vec3b, kNumAffordances + 1> colours = {
-      cv::Vec3b(0, 0, 0),        // background
-      cv::Vec3b(0, 0, 255),      // grasp: red
-      cv::Vec3b(0, 200, 0),      // cut: green
-      cv::Vec3b(0, 255, 255),    // scoop: yellow
-      cv::Vec3b(139, 0, 0),      // contain: dark blue
-      cv::Vec3b(128, 0, 128),    // pound: purple
-      cv::Vec3b(0, 165, 255),    // support: orange
-      cv::Vec3b(255, 128, 0)};   // wrap-grasp: blue (lighter than contain's, so the two stay apart)
+  static const std::array<cv::Vec3b, kNumAffordances + 1> colours = [] {
+    std::array<cv::Vec3b, kNumAffordances + 1> bgr;
+    for (size_t id = 0; id < bgr.size(); ++id) {
+      const datasets::Rgb& c = datasets::affordance_colours_rgb()[id];
+      bgr[id] = cv::Vec3b(c[2], c[1], c[0]);
+    }
+    return bgr;
+  }();
   return colours;
 }
 
-cv::Mat render_overlay(const cv::Mat& bgr, const cv::Mat& label) {
-  if (label.type() != CV_8UC1) throw std::invalid_argument("render_overlay: the label map must be CV_8UC1");
-  cv::Mat out;
-  if (bgr.empty()) {
-    out = cv::Mat(label.size(), CV_8UC3, cv::Scalar(128, 128, 128));
-  } else {
-    if (bgr.type() != CV_8UC3 || bgr.size() != label.size()) {
-      throw std::invalid_argument("render_overlay: the image must be CV_8UC3 of the label map's size");
-    }
-    out = bgr.clone();
-  }
-  const auto& colours = affordance_colours_bgr();
-  for (int y = 0; y < label.rows; ++y) {
-    const uint8_t* l = label.ptr<uint8_t>(y);
-    cv::Vec3b* o = out.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < label.cols; ++x) {
-      if (l[x] == 0 || l[x] > kNumAffordances) continue;
-      for (int c = 0; c < 3; ++c) o[x][c] = static_cast<uint8_t>((o[x][c] + colours[l[x]][c] + 1) / 2);
-    }
-  }
-  return out;
-}
+cv::Mat render_overlay(const cv::Mat& bgr, const cv::Mat& label) { return datasets::render_label_overlay(bgr, label); }
 
 cv::Mat render_comparison(const cv::Mat& bgr, const cv::Mat& pred_label, const cv::Mat& gt_label) {
   cv::Mat pred = render_overlay(bgr, pred_label), gt = render_overlay(bgr, gt_label);

@@ -20,9 +20,9 @@ TEST(ContactSheet, ThumbnailsInAGridWithLabelsInThePapersColours) {
   const cv::Mat sheet = make_contact_sheet(entries, 3, 64);
   EXPECT_EQ(sheet.cols, 3 * 64);
   EXPECT_EQ(sheet.rows, 2 * (48 + 16));
-  // Grasp is red: half of it over black shows as (0, 0, ~115) in BGR; the right half stays black.
+  // Grasp is red: half of it over black shows as (0, 0, 128) in BGR; the right half stays black.
   const cv::Vec3b grasp = sheet.at<cv::Vec3b>(10, 10), background = sheet.at<cv::Vec3b>(10, 50);
-  EXPECT_EQ(grasp[2], affordance_colours_rgb()[kGrasp][0] / 2);
+  EXPECT_EQ(grasp[2], (affordance_colours_rgb()[kGrasp][0] + 1) / 2);
   EXPECT_LT(grasp[1], 20);
   EXPECT_EQ(background, cv::Vec3b(0, 0, 0));
   // The sixth cell is empty (white).
