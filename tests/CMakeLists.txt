@@ -27,7 +27,10 @@ affctx_test(eval affctx_eval affctx_train)
 if(TARGET test_eval)  # the command tests run the built `affctx wfb` and `affctx tables`
   add_dependencies(test_eval affctx)
 endif()
-affctx_test(arm affctx_arm)
+affctx_test(arm affctx_arm affctx_eval)
+if(TARGET test_arm)  # the command tests run the built `affctx act`
+  add_dependencies(test_arm affctx)
+endif()
 
 if(AFFCTX_BUILD_BENCHMARKS)
   find_package(benchmark QUIET)

@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "arm/affordance_geometry.h"
+#include "arm/scene_truth.h"
 #include "datasets/synth.h"
 #include "sim/scene_json.h"
 #include "sim/shape.h"
@@ -23,25 +24,6 @@ namespace affctx::arm {
 namespace {
 
 using Eigen::Vector3d;
-
-struct TruePart {
-  std::string name;
-  int affordance = 0;
-  sim::Shape shape;
-  Eigen::Isometry3d base_from_part;
-  // The centre of the part's bounding box (in its own frame, from its support function), in the base frame.
-  Vector3d centre() const {
-    Vector3d c;
-    for (int k = 0; k < 3; ++k)
-      c[k] = (sim::support(shape, Vector3d::Unit(k)) - sim::support(shape, -Vector3d::Unit(k))) / 2;
-    return base_from_part * c;
-  }
-  double distance(const Vector3d& p_base) const { return sim::sdf(shape, base_from_part.inverse() * p_base); }
-  double top_z() const {  // the highest point of the part
-    return base_from_part.translation().z() +
-           sim::support(shape, base_from_part.linear().transpose() * Vector3d::UnitZ());
-  }
-};
 
 struct Rendered {
   datasets::RawFrame raw;
@@ -66,11 +48,8 @@ Rendered render(const std::string& category, int frame, bool noise) {
   Rendered r;
   r.raw = datasets::synth_frame(options, category, 1, frame, &json);
   const nlohmann::json scene = nlohmann::json::parse(json);
-  const Eigen::Isometry3d base_from_world = world_from_base().inverse();
   r.camera = camera_from_scene(scene, world_from_base());
-  for (const auto& p : scene["tools"][0]["parts"])
-    r.parts.push_back({p["name"].get<std::string>(), p["affordance_id"].get<int>(), sim::shape_from_json(p["geometry"]),
-                       base_from_world * sim::pose_from_json(p["world_from_part"])});
+  r.parts = true_parts(scene, world_from_base());
   // A detector's box is looser than the label's tight box.
   cv::Rect box = box_to_rect(datasets::tight_box(r.raw.label));
   box = cv::Rect(box.x - 10, box.y - 10, box.width + 20, box.height + 20);

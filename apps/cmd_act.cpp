@@ -1,0 +1,191 @@
+// affctx act --run R --rgb F.jpg [--depth F.png] --do grasp|contain|support|pound|cut|scoop [--target x,y,z]
+//            [--destination x,y,z] [--arm configs/arm/panda.yaml] [--scene F_scene.json] [--out DIR]
+// One frame through the whole chain (arm/act.h): inference, geometry, the primitive, IK along its Cartesian path,
+// the simulated arm running it. Writes DIR/trajectory.jsonl (for a real driver), DIR/act.png, DIR/act.json and the
+// inference's files; exits non-zero when the frame has no suitable detection or the motion cannot be planned.
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "apps/command.h"
+#include "arm/act.h"
+#include "arm/driver.h"
+#include "datasets/atomic_file.h"
+#include "datasets/frame_io.h"
+#include "eval/prediction_io.h"
+#include "train/predictor.h"
+
+namespace affctx::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ActArgs {
+  std::string run, weights, config, inference, rgb, depth, task, target, destination, scene, out = "act";
+  std::string arm_config;  // empty: the built-in defaults (configs/arm/panda.yaml spells them out)
+  bool no_scene = false;
+  std::vector<std::string> set;
+};
+
+Eigen::Vector3d parse_point(const std::string& text, const std::string& option) {
+  std::istringstream in(text);
+  Eigen::Vector3d p;
+  char c1 = 0, c2 = 0;
+  if (!(in >> p.x() >> c1 >> p.y() >> c2 >> p.z()) || c1 != ',' || c2 != ',' || !p.allFinite() || !(in >> std::ws).eof())
+    throw std::invalid_argument(option + " " + text + ": expected x,y,z in metres in the base frame (e.g. 0.5,0.2,0.05)");
+  return p;
+}
+
+std::string beside(const std::string& rgb, const std::string& suffix) {
+  const std::string name = fs::path(rgb).filename().string();
+  for (const char* tail : {"_rgb.jpg", "_rgb.png"}) {
+    const std::string t(tail);
+    if (name.size() > t.size() && name.compare(name.size() - t.size(), t.size(), t) == 0)
+      return (fs::path(rgb).parent_path() / (name.substr(0, name.size() - t.size()) + suffix)).string();
+  }
+  return "";
+}
+
+// A prediction made before (an `affctx infer` folder, or any labeller's output in its format): DIR/detections.json
+// and DIR/label.png, of the frame's size.
+train::Prediction read_inference(const fs::path& dir, const cv::Size& frame) {
+  const fs::path json_path = dir / "detections.json", label_path = dir / "label.png";
+  std::ifstream in(json_path);
+  if (!in) throw std::runtime_error(json_path.string() + ": not found (--inference wants an `affctx infer` folder)");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(json_path.string() + ": " + e.what());
+  }
+  train::Prediction prediction;
+  prediction.objects = eval::objects_from_json(j, json_path.string());
+  prediction.label = cv::imread(label_path.string(), cv::IMREAD_UNCHANGED);
+  if (prediction.label.empty() || prediction.label.type() != CV_8UC1)
+    throw std::runtime_error(label_path.string() + ": missing or not an 8-bit, one-channel label map");
+  if (prediction.label.size() != frame)
+    throw std::runtime_error(label_path.string() + ": the label map is " + std::to_string(prediction.label.cols) + "x" +
+                             std::to_string(prediction.label.rows) + ", the frame " + std::to_string(frame.width) +
+                             "x" + std::to_string(frame.height));
+  return prediction;
+}
+
+void run_act(const ActArgs& args) {
+  const int sources = !args.run.empty() + (!args.weights.empty() || !args.config.empty()) + !args.inference.empty();
+  if (sources != 1 || (args.run.empty() && args.inference.empty() && (args.weights.empty() || args.config.empty())))
+    throw std::invalid_argument("act: give one of --run DIR, --weights W.h5 with --config C.yaml, or --inference DIR");
+  arm::ActRequest request;
+  request.task = arm::parse_task(args.task);
+  if (!args.target.empty()) request.target = parse_point(args.target, "--target");
+  if (!args.destination.empty()) request.destination = parse_point(args.destination, "--destination");
+  if (arm::task_needs_target(request.task) && !request.target)
+    throw std::invalid_argument(std::string("act: --do ") + args.task + " needs --target x,y,z (base frame, metres)");
+  const arm::ActConfig config = args.arm_config.empty() ? arm::ActConfig{} : arm::load_act_config(args.arm_config);
+  const std::string config_name = args.arm_config.empty() ? std::string("the built-in arm config") : args.arm_config;
+
+  std::string depth = args.depth.empty() ? beside(args.rgb, "_depth.png") : args.depth;
+  if (depth.empty())
+    throw std::invalid_argument("act: --depth F.png is required (only UMD-named <stem>_rgb.jpg find their depth)");
+  const datasets::RgbdImage image = datasets::read_rgbd(args.rgb, depth);
+
+  // The camera: the frame's own scene JSON when it has one (the 3D synthetic world), else the arm config's.
+  arm::Camera camera = config.camera;
+  std::string scene = args.scene.empty() && !args.no_scene ? beside(args.rgb, "_scene.json") : args.scene;
+  if (!args.scene.empty() && !fs::exists(scene)) throw std::runtime_error(scene + ": no such scene file");
+  if (!scene.empty() && fs::exists(scene)) {
+    std::ifstream in(scene);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(scene + ": " + e.what());
+    }
+    camera = arm::camera_from_scene(j, config.act.world_from_base);
+    std::cout << "camera: from " << scene << " (the base placed by act.world_from_base)\n";
+  } else {
+    std::cout << "camera: from " << config_name << "\n";
+  }
+
+  auto t0 = std::chrono::steady_clock::now();
+  train::Prediction prediction;
+  std::string weights;
+  if (!args.inference.empty()) {
+    prediction = read_inference(args.inference, image.bgr.size());
+    weights = args.inference;
+  } else {
+    train::PredictorOptions options;
+    options.overrides = args.set;
+    const train::Predictor predictor = args.run.empty() ? train::Predictor::from_files(args.config, args.weights, options)
+                                                        : train::Predictor::from_run(args.run, options);
+    weights = predictor.weights().string();
+    t0 = std::chrono::steady_clock::now();  // the frame's time, without loading the model
+    prediction = predictor.predict(image.bgr, image.depth, args.rgb);
+  }
+  const arm::ActOutcome outcome =
+      arm::act_on_frame(prediction, image.depth, camera, request, config, config.arm.ready);
+
+  // Execute on the simulated arm (it refuses limit and velocity violations), and write the trajectory for a real one.
+  arm::ExecutionResult executed;
+  if (outcome.ok) {
+    arm::SimulatedArm sim(config.arm, config.arm.ready);
+    executed = sim.execute(outcome.path.trajectory);
+    if (executed.ok) {
+      arm::TrajectoryWriter writer(config.arm, fs::path(args.out) / "trajectory.jsonl", config.arm.ready);
+      const arm::ExecutionResult written = writer.execute(outcome.path.trajectory);
+      if (!written.ok) throw std::runtime_error("act: writing the trajectory: " + written.error);
+    }
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  fs::create_directories(args.out);
+  eval::write_prediction(fs::path(args.out) / "inference", prediction, image.bgr,
+                         {args.rgb, depth, weights}, false);
+  nlohmann::json summary = arm::outcome_to_json(outcome, prediction, request);
+  summary["camera_source"] = scene.empty() || !fs::exists(scene) ? config_name : scene;
+  if (outcome.ok) summary["execution"] = {{"ok", executed.ok}, {"error", executed.error}};
+  summary["timing"]["total_s"] = seconds;
+  write_file_atomically(fs::path(args.out) / "act.json", summary.dump(1) + "\n");
+  datasets::write_image_atomically(fs::path(args.out) / "act.png", arm::render_act(image.bgr, prediction, outcome, camera));
+
+  for (size_t i = 0; i < prediction.objects.size(); ++i)
+    std::cout << "  " << eval::describe_object(prediction.objects[i], static_cast<int>(i + 1)) << "\n";
+  if (!outcome.ok)
+    throw std::runtime_error("act: " + args.task + " stopped at " + outcome.stage + ": " + outcome.message +
+                             " (see " + (fs::path(args.out) / "act.png").string() + ")");
+  if (!executed.ok) throw std::runtime_error("act: the simulated arm refused the trajectory: " + executed.error);
+  std::cout << "act: " << outcome.primitive.name << " on detection #" << outcome.object + 1 << ": "
+            << outcome.primitive.waypoints.size() << " waypoints, " << outcome.path.trajectory.samples.size()
+            << " samples, " << outcome.path.trajectory.duration() << " s of motion; " << seconds
+            << " s for the frame (inference " << prediction.seconds << " s) -> " << args.out << "\n";
+}
+
+Registration act_command("act", "One RGB-D frame to an arm motion: infer, geometry, primitive, IK, trajectory",
+                         [](CLI::App& sub) {
+  auto args = std::make_shared<ActArgs>();
+  sub.add_option("--run", args->run, "training run folder");
+  sub.add_option("--weights", args->weights, "weights file (with --config)");
+  sub.add_option("--config", args->config, "experiment config (with --weights)");
+  sub.add_option("--inference", args->inference, "act on a prediction made before: an `affctx infer` folder "
+                                                 "(detections.json, label.png)");
+  sub.add_option("--rgb", args->rgb, "colour image")->required();
+  sub.add_option("--depth", args->depth, "its depth map, 16-bit PNG in mm (default: <stem>_depth.png beside it)");
+  sub.add_option("--do", args->task, "grasp | contain | support | pound | cut | scoop")
+      ->required()
+      ->check(CLI::IsMember({"grasp", "contain", "support", "pound", "cut", "scoop"}));
+  sub.add_option("--target", args->target, "x,y,z in the base frame (m): pound's peg, cut's string, scoop's beans");
+  sub.add_option("--destination", args->destination, "scoop: where the beans go (default: 15 cm beside --target in y)");
+  sub.add_option("--arm", args->arm_config, "arm, camera and act config (default: built in, as configs/arm/panda.yaml)");
+  sub.add_option("--scene", args->scene, "a scene JSON for the camera (default: <stem>_scene.json beside the frame)");
+  sub.add_flag("--no-scene", args->no_scene, "take the camera from --arm even when a scene JSON is beside the frame");
+  sub.add_option("--out", args->out, "output folder")->capture_default_str();
+  sub.add_option("--set", args->set, "override a key of the run's config (repeatable)");
+  sub.callback([args] { run_act(*args); });
+});
+
+}  // namespace
+}  // namespace affctx::apps

@@ -1,0 +1,428 @@
+#include "arm/act.h"
+
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "datasets/label_overlay.h"
+
+namespace affctx::arm {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string yaml_where(const std::string& file, const YAML::Node& node, const std::string& key) {
+  std::ostringstream out;
+  out << file;
+  if (node.Mark().line >= 0) out << ":" << node.Mark().line + 1;
+  out << ": act." << key;
+  return out.str();
+}
+
+double read_number(const std::string& file, const YAML::Node& node, const std::string& key, double lo, double hi) {
+  double v = 0;
+  try {
+    v = node.as<double>();
+  } catch (const YAML::Exception&) {
+    throw std::invalid_argument(yaml_where(file, node, key) + ": expected a number");
+  }
+  if (!std::isfinite(v) || v < lo || v > hi) {
+    std::ostringstream m;
+    m << yaml_where(file, node, key) << ": " << v << " is outside [" << lo << ", " << hi << "]";
+    throw std::invalid_argument(m.str());
+  }
+  return v;
+}
+
+Eigen::Vector3d read_vector(const std::string& file, const YAML::Node& node, const std::string& key) {
+  if (!node.IsSequence() || node.size() != 3) throw std::invalid_argument(yaml_where(file, node, key) + ": expected [x, y, z]");
+  return {read_number(file, node[0], key, -100, 100), read_number(file, node[1], key, -100, 100),
+          read_number(file, node[2], key, -100, 100)};
+}
+
+ActOptions parse_act(const YAML::Node& node, const std::string& file) {
+  ActOptions o;
+  if (!node || node.IsNull()) return o;
+  if (!node.IsMap()) throw std::invalid_argument(file + ": act: expected a map");
+  for (const auto& entry : node) {
+    const std::string key = entry.first.as<std::string>();
+    const YAML::Node& v = entry.second;
+    PrimitiveOptions& p = o.primitives;
+    if (key == "min_pixels") {
+      o.min_pixels = static_cast<int>(read_number(file, v, key, 1, 1e7));
+    } else if (key == "world_from_base") {
+      if (!v.IsMap()) throw std::invalid_argument(yaml_where(file, v, key) + ": expected {translation, rotation_rpy}");
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      for (const auto& part : v) {
+        const std::string k = part.first.as<std::string>();
+        if (k == "translation") {
+          pose.translation() = read_vector(file, part.second, key + ".translation");
+        } else if (k == "rotation_rpy") {
+          const Eigen::Vector3d rpy = read_vector(file, part.second, key + ".rotation_rpy");
+          pose.linear() = rotation_from_rpy(rpy.x(), rpy.y(), rpy.z());
+        } else {
+          throw std::invalid_argument(yaml_where(file, part.second, key + "." + k) +
+                                      ": unknown key (translation, rotation_rpy)");
+        }
+      }
+      o.world_from_base = pose;
+    } else if (key == "held_point") {
+      o.held_point = read_vector(file, v, key);
+    } else if (key == "place_clearance") {
+      o.targets.place_clearance_m = read_number(file, v, key, 0, 1);
+    } else if (key == "approach_height") {
+      p.approach_height = read_number(file, v, key, 1e-3, 1);
+    } else if (key == "lift_height") {
+      p.lift_height = read_number(file, v, key, 1e-3, 1);
+    } else if (key == "strike_height") {
+      p.strike_height = read_number(file, v, key, 1e-3, 1);
+    } else if (key == "strikes") {
+      p.strikes = static_cast<int>(read_number(file, v, key, 1, 100));
+    } else if (key == "slice_length") {
+      p.slice_length = read_number(file, v, key, 1e-3, 1);
+    } else if (key == "slices") {
+      p.slices = static_cast<int>(read_number(file, v, key, 1, 100));
+    } else if (key == "tool_clearance") {
+      p.tool_clearance = read_number(file, v, key, 1e-3, 1);
+    } else if (key == "scoop_depth") {
+      p.scoop_depth = read_number(file, v, key, 0, 0.5);
+    } else if (key == "scoop_drag") {
+      p.scoop_drag = read_number(file, v, key, 0, 0.5);
+    } else {
+      throw std::invalid_argument(yaml_where(file, v, key) +
+                                  ": unknown key (min_pixels, world_from_base, held_point, place_clearance, "
+                                  "approach_height, lift_height, strike_height, strikes, slice_length, slices, "
+                                  "tool_clearance, scoop_depth, scoop_drag)");
+    }
+  }
+  return o;
+}
+
+// The affordance ids a task needs on its object, the one it acts on first.
+std::vector<int> needed_affordances(Task task) {
+  switch (task) {
+    case Task::kGrasp: return {datasets::kGrasp};
+    case Task::kContain: return {datasets::kContain};
+    case Task::kSupport: return {datasets::kSupport};
+    case Task::kPound: return {datasets::kGrasp, datasets::kPound};
+    case Task::kCut: return {datasets::kGrasp, datasets::kCut};
+    case Task::kScoop: return {datasets::kGrasp, datasets::kScoop};
+  }
+  return {};
+}
+
+std::string affordance_name(int id) { return datasets::affordance_names().at(static_cast<size_t>(id)); }
+
+// JSON keys as detections.json has them ("wrap_grasp").
+std::string affordance_key(int id) {
+  std::string key = affordance_name(id);
+  for (char& c : key)
+    if (c == '-') c = '_';
+  return key;
+}
+
+nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json pose_json(const Eigen::Isometry3d& pose) {
+  const Eigen::Quaterniond q(pose.linear());
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) rows.push_back({pose(r, 0), pose(r, 1), pose(r, 2), pose(r, 3)});
+  return {{"position", vec_json(pose.translation())}, {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}},
+          {"matrix", rows}};
+}
+
+}  // namespace
+
+Task parse_task(const std::string& name) {
+  for (Task t : {Task::kGrasp, Task::kContain, Task::kSupport, Task::kPound, Task::kCut, Task::kScoop})
+    if (name == task_name(t)) return t;
+  throw std::invalid_argument("unknown task '" + name + "' (grasp, contain, support, pound, cut, scoop)");
+}
+
+const char* task_name(Task task) {
+  switch (task) {
+    case Task::kGrasp: return "grasp";
+    case Task::kContain: return "contain";
+    case Task::kSupport: return "support";
+    case Task::kPound: return "pound";
+    case Task::kCut: return "cut";
+    case Task::kScoop: return "scoop";
+  }
+  return "?";
+}
+
+bool task_needs_target(Task task) { return task == Task::kPound || task == Task::kCut || task == Task::kScoop; }
+
+ActConfig load_act_config(const std::filesystem::path& file) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::BadFile&) {
+    throw std::runtime_error(file.string() + ": cannot read the arm config");
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(file.string() + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
+  }
+  ActConfig config;
+  if (root.IsNull()) return config;
+  if (!root.IsMap()) throw std::invalid_argument(file.string() + ": expected a map with arm:, camera:, act:");
+  for (const auto& entry : root) {
+    const std::string key = entry.first.as<std::string>();
+    if (key != "arm" && key != "camera" && key != "act")
+      throw std::invalid_argument(file.string() + ":" + std::to_string(entry.first.Mark().line + 1) + ": " + key +
+                                  ": unknown section (arm, camera, act)");
+  }
+  config.arm = parse_arm_model(root["arm"], file.string());
+  config.camera = parse_camera(root["camera"], file.string());
+  config.act = parse_act(root["act"], file.string());
+  return config;
+}
+
+ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm, const Camera& camera_in,
+                    const ActRequest& request, const ActConfig& config) {
+  if (prediction.label.empty() || prediction.label.size() != depth_mm.size())
+    throw std::invalid_argument("act: the label map and the depth must be of one size");
+  if (task_needs_target(request.task) && !request.target)
+    throw std::invalid_argument(std::string("act: ") + task_name(request.task) +
+                                " needs a target point in the base frame (--target x,y,z: " +
+                                (request.task == Task::kPound ? "the peg's top" : request.task == Task::kCut
+                                                                                     ? "a point of the string"
+                                                                                     : "the beans") + ")");
+  const Camera camera = (camera_in.width == depth_mm.cols && camera_in.height == depth_mm.rows)
+                            ? camera_in
+                            : camera_in.resized(depth_mm.cols, depth_mm.rows);
+  const ActOptions& o = config.act;
+  ActOutcome out;
+  const auto t0 = std::chrono::steady_clock::now();
+
+  // Perception: the most confident detection with enough pixels of every affordance the task needs.
+  const std::vector<int> needed = needed_affordances(request.task);
+  for (size_t i = 0; i < prediction.objects.size() && out.object < 0; ++i) {
+    bool enough = true;
+    for (int id : needed) enough = enough && prediction.objects[i].pixels[id - 1] >= o.min_pixels;
+    if (enough) out.object = static_cast<int>(i);
+  }
+  if (out.object < 0) {
+    std::string list;
+    for (int id : needed) list += (list.empty() ? "" : " and ") + affordance_name(id);
+    out.stage = "perception";
+    out.message = "no detection has " + std::to_string(o.min_pixels) + " pixels of " + list + " (" +
+                  std::to_string(prediction.objects.size()) + " detection(s))";
+    return out;
+  }
+  const train::PredictedObject& object = prediction.objects[static_cast<size_t>(out.object)];
+  out.geometry = object_geometry({box_to_rect(object.box)}, prediction.label, depth_mm, camera, o.geometry);
+
+  // Geometry: the task's targets.
+  const auto fail_geometry = [&](const std::string& what, const std::string& why) {
+    out.stage = "geometry";
+    out.message = what + ": " + why;
+    out.geometry_seconds = seconds_since(t0);
+    return out;
+  };
+  Eigen::Isometry3d carry = Eigen::Isometry3d::Identity();
+  if (needed.front() == datasets::kGrasp) {
+    out.grasp = grasp_target(out.geometry, datasets::kGrasp);
+    if (!out.grasp->ok()) return fail_geometry("grasp", out.grasp->message);
+    carry = out.grasp->base_from_tcp;
+  } else {
+    // A place: the arm holds the object to place (the paper's cuboid) at the orientation of a top-down grasp
+    // along the base's x axis.
+    carry.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;  // TCP z down, y across
+    out.place = place_target(out.geometry, needed.front(), o.targets);
+    if (!out.place->ok()) return fail_geometry(affordance_name(needed.front()) + " place point", out.place->message);
+  }
+  switch (request.task) {
+    case Task::kGrasp:
+      out.target = out.grasp->position;
+      out.primitive = pick(out.grasp->base_from_tcp, o.primitives);
+      break;
+    case Task::kContain:
+      out.target = out.place->position;
+      out.primitive = place_in(carry, out.place->position, o.held_point, o.primitives);
+      break;
+    case Task::kSupport:
+      out.target = out.place->position;
+      out.primitive = place_on(carry, out.place->position, o.held_point, o.primitives);
+      break;
+    case Task::kPound:
+      out.functional = functional_point(out.geometry, datasets::kPound, &*out.grasp);
+      if (!out.functional->ok()) return fail_geometry("pound point", out.functional->message);
+      out.target = *request.target;
+      out.primitive = pound(out.grasp->base_from_tcp, out.functional->point, *request.target, o.primitives);
+      break;
+    case Task::kCut:
+      out.edge = cut_edge(out.geometry, &*out.grasp);
+      if (!out.edge->ok()) return fail_geometry("cut edge", out.edge->message);
+      out.target = *request.target;
+      out.primitive = cut(out.grasp->base_from_tcp, out.edge->midpoint, out.edge->direction, *request.target,
+                          o.primitives);
+      break;
+    case Task::kScoop: {
+      out.functional = functional_point(out.geometry, datasets::kScoop, &*out.grasp);
+      if (!out.functional->ok()) return fail_geometry("scoop point", out.functional->message);
+      out.target = *request.target;
+      const Eigen::Vector3d destination =
+          request.destination ? *request.destination : Eigen::Vector3d(*request.target + Eigen::Vector3d(0, 0.15, 0));
+      out.primitive = scoop(out.grasp->base_from_tcp, out.functional->point, *request.target, destination, o.primitives);
+      break;
+    }
+  }
+  out.geometry_seconds = seconds_since(t0);
+  out.ok = true;
+  out.stage = "geometry";
+  return out;
+}
+
+void plan(ActOutcome& out, const ActConfig& config, const Eigen::VectorXd& q_start) {
+  if (!out.ok) throw std::invalid_argument("act: plan() needs a perceived outcome (stage " + out.stage + ")");
+  const auto t0 = std::chrono::steady_clock::now();
+  out.path = plan_cartesian_path(config.arm, q_start, GripperState::open, out.primitive.waypoints, config.act.path);
+  out.plan_seconds = seconds_since(t0);
+  if (!out.path.ok) {
+    out.ok = false;
+    out.stage = "plan";
+    out.message = out.path.failure ? out.path.failure->message : "the path could not be planned";
+    return;
+  }
+  out.stage = "done";
+}
+
+ActOutcome act_on_frame(const train::Prediction& prediction, const cv::Mat& depth_mm, const Camera& camera,
+                        const ActRequest& request, const ActConfig& config, const Eigen::VectorXd& q_start) {
+  ActOutcome out = perceive(prediction, depth_mm, camera, request, config);
+  if (out.ok) plan(out, config, q_start);
+  return out;
+}
+
+nlohmann::json outcome_to_json(const ActOutcome& outcome, const train::Prediction& prediction, const ActRequest& request) {
+  nlohmann::json j;
+  j["format"] = "affctx-act-1";
+  j["task"] = task_name(request.task);
+  j["ok"] = outcome.ok;
+  j["stage"] = outcome.stage;
+  j["message"] = outcome.message;
+  if (request.target) j["request_target"] = vec_json(*request.target);
+  if (request.destination) j["request_destination"] = vec_json(*request.destination);
+  j["detections"] = prediction.objects.size();
+  j["object"] = outcome.object;
+  if (outcome.object >= 0) {
+    const auto& box = prediction.objects[static_cast<size_t>(outcome.object)].box;
+    j["object_box"] = {box[0], box[1], box[2], box[3]};
+    nlohmann::json affordances = nlohmann::json::object();
+    for (int id = 1; id <= kNumAffordances; ++id) {
+      const AffordanceGeometry& g = outcome.geometry[id];
+      if (g.pixels == 0) continue;
+      nlohmann::json a = {{"status", status_name(g.status)}, {"pixels", g.pixels}, {"points", g.points},
+                          {"missing_depth", g.missing_depth}, {"outliers", g.outliers}};
+      if (g.ok()) {
+        a["centroid"] = vec_json(g.centroid);
+        a["axis"] = vec_json(g.axis);
+        a["extent_along"] = g.extent_along;
+        a["extent_across"] = g.extent_across;
+        if (g.height_status == GeometryStatus::kOk) a["height_above_table"] = g.height_centroid;
+      }
+      if (!g.message.empty()) a["message"] = g.message;
+      affordances[affordance_key(id)] = a;
+    }
+    j["geometry"] = affordances;
+    j["table_plane_found"] = outcome.geometry.table.found;
+  }
+  if (outcome.grasp && outcome.grasp->ok()) {
+    j["grasp"] = {{"pose", pose_json(outcome.grasp->base_from_tcp)}, {"handle_axis", vec_json(outcome.grasp->handle_axis)},
+                  {"width", outcome.grasp->width}};
+  }
+  if (outcome.place && outcome.place->ok())
+    j["place_point"] = {{"position", vec_json(outcome.place->position)}, {"from_rim", outcome.place->from_rim}};
+  if (outcome.functional && outcome.functional->ok())
+    j["functional_point"] = {{"position", vec_json(outcome.functional->point)},
+                             {"offset_from_grasp", vec_json(outcome.functional->offset_from_grasp)},
+                             {"along_tool_axis", outcome.functional->along_tool_axis}};
+  if (outcome.edge && outcome.edge->ok())
+    j["cut_edge"] = {{"midpoint", vec_json(outcome.edge->midpoint)}, {"direction", vec_json(outcome.edge->direction)},
+                     {"length", outcome.edge->length}, {"along_tool_axis", outcome.edge->along_tool_axis}};
+  if (!outcome.primitive.waypoints.empty()) {
+    nlohmann::json waypoints = nlohmann::json::array();
+    for (const Waypoint& w : outcome.primitive.waypoints)
+      waypoints.push_back({{"label", w.label}, {"tcp", pose_json(w.base_from_tcp)},
+                           {"gripper", w.gripper == GripperEvent::none ? "" : w.gripper == GripperEvent::open ? "open" : "close"}});
+    j["primitive"] = {{"name", outcome.primitive.name}, {"waypoints", waypoints},
+                      {"tcp_from_point", vec_json(outcome.primitive.tcp_from_point)}};
+  }
+  if (outcome.stage == "plan" || outcome.stage == "done") {
+    nlohmann::json plan = {{"ok", outcome.path.ok}, {"samples", outcome.path.trajectory.samples.size()},
+                           {"duration_s", outcome.path.trajectory.duration()}};
+    if (outcome.path.failure) {
+      const PathFailure& f = *outcome.path.failure;
+      plan["failure"] = {{"waypoint", f.waypoint}, {"label", f.label}, {"sample", f.sample}, {"joint", f.joint},
+                         {"position_error_m", f.position_error}, {"orientation_error_rad", f.orientation_error},
+                         {"message", f.message}};
+    }
+    j["plan"] = plan;
+  }
+  j["timing"] = {{"inference_s", prediction.seconds}, {"geometry_s", outcome.geometry_seconds},
+                 {"plan_s", outcome.plan_seconds}};
+  return j;
+}
+
+cv::Mat render_act(const cv::Mat& bgr, const train::Prediction& prediction, const ActOutcome& outcome,
+                   const Camera& camera_in) {
+  cv::Mat out = datasets::render_label_overlay(bgr, prediction.label);
+  const Camera camera = (camera_in.width == out.cols && camera_in.height == out.rows) ? camera_in
+                                                                                      : camera_in.resized(out.cols, out.rows);
+  const auto pixel = [&](const Eigen::Vector3d& p) -> std::optional<cv::Point> {
+    const auto uv = camera.project_from_base(p);
+    if (!uv) return std::nullopt;
+    return cv::Point(static_cast<int>(std::lround(uv->x())), static_cast<int>(std::lround(uv->y())));
+  };
+  const auto line = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, const cv::Scalar& colour, int width) {
+    const auto pa = pixel(a), pb = pixel(b);
+    if (pa && pb) cv::line(out, *pa, *pb, colour, width, cv::LINE_AA);
+  };
+  const auto mark = [&](const Eigen::Vector3d& p, const cv::Scalar& colour, const std::string& text) {
+    const auto at = pixel(p);
+    if (!at) return;
+    cv::circle(out, *at, 5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+    cv::circle(out, *at, 5, colour, 2, cv::LINE_AA);
+    cv::putText(out, text, *at + cv::Point(8, -8), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 3);
+    cv::putText(out, text, *at + cv::Point(8, -8), cv::FONT_HERSHEY_SIMPLEX, 0.45, colour, 1);
+  };
+  const cv::Scalar white(255, 255, 255), cyan(255, 255, 0), yellow(0, 255, 255), magenta(255, 0, 255);
+  if (outcome.object >= 0) {
+    const auto& b = prediction.objects[static_cast<size_t>(outcome.object)].box;
+    cv::rectangle(out, cv::Point(static_cast<int>(b[0]), static_cast<int>(b[1])),
+                  cv::Point(static_cast<int>(b[2]), static_cast<int>(b[3])), white, 1);
+  }
+  if (outcome.grasp && outcome.grasp->ok()) {
+    const GraspTarget& g = *outcome.grasp;
+    const Eigen::Vector3d across = g.base_from_tcp.linear().col(1);
+    const double half = std::max(0.02, 0.5 * g.width + 0.01);
+    line(g.position - 0.5 * std::max(0.04, g.length) * g.handle_axis,
+         g.position + 0.5 * std::max(0.04, g.length) * g.handle_axis, cyan, 1);
+    line(g.position - half * across, g.position + half * across, white, 2);  // the fingers' closing line
+    mark(g.position, white, "grasp");
+  }
+  if (outcome.place && outcome.place->ok()) mark(outcome.place->position, yellow, "place");
+  if (outcome.functional && outcome.functional->ok()) mark(outcome.functional->point, yellow, affordance_name(outcome.functional->affordance));
+  if (outcome.edge && outcome.edge->ok()) {
+    const CutEdge& e = *outcome.edge;
+    line(e.midpoint - 0.5 * e.length * e.direction, e.midpoint + 0.5 * e.length * e.direction, yellow, 2);
+    mark(e.midpoint, yellow, "edge");
+  }
+  if (outcome.stage == "done" || outcome.stage == "plan")
+    if (!(outcome.place && outcome.place->ok() && outcome.target == outcome.place->position)) mark(outcome.target, magenta, "target");
+  std::string caption = outcome.ok ? std::string("planned: ") + outcome.primitive.name
+                                   : "stopped at " + outcome.stage + ": " + outcome.message;
+  if (caption.size() > 90) caption = caption.substr(0, 87) + "...";
+  cv::putText(out, caption, {8, out.rows - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3);
+  cv::putText(out, caption, {8, out.rows - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.5, white, 1);
+  return out;
+}
+
+}  // namespace affctx::arm
