@@ -37,19 +37,20 @@ int sample_of(const SimulatedArm& arm, const std::string& label) {
   return found;
 }
 
-struct Run {
+struct Executed {
   std::unique_ptr<SimulatedArm> arm;
   PlannedPath path;
 };
 
-// Plans the primitive from the ready pose and runs it; `object` (when not empty) is picked at the grasp's close.
-Run run(const Primitive& primitive, const Isometry3d& base_from_object, bool held_from_start) {
+// Plans the primitive from the ready pose and runs it. The object is picked at the grasp's close, at
+// base_from_object; or, held_from_start, held from the start with base_from_object as its tcp_from_object.
+Executed run(const Primitive& primitive, const Isometry3d& base_from_object, bool held_from_start) {
   const ArmModel model = panda();
-  Run r;
+  Executed r;
   const GripperState start = held_from_start ? GripperState::closed : GripperState::open;
   r.arm = std::make_unique<SimulatedArm>(model, model.ready, start);
   if (held_from_start) {
-    r.arm->attach("object", base_from_object);
+    r.arm->attach("object", r.arm->tcp_pose() * base_from_object);  // here: tcp_from_object
   } else {
     r.arm->grasp_on_close("object", base_from_object);
   }
@@ -63,7 +64,7 @@ Run run(const Primitive& primitive, const Isometry3d& base_from_object, bool hel
 }
 
 // Where the primitive's point (fixed to the object from the grasp on) is at each contact, against the target.
-void expect_contacts(const Primitive& primitive, const Run& r, const Vector3d& object_from_point, bool on_object) {
+void expect_contacts(const Primitive& primitive, const Executed& r, const Vector3d& object_from_point, bool on_object) {
   ASSERT_FALSE(primitive.contacts.empty());
   for (const Contact& c : primitive.contacts) {
     const std::string& label = primitive.waypoints[c.waypoint].label;
@@ -87,7 +88,7 @@ TEST(Primitives, PickBringsTheGripperToTheGraspAndLifts) {
   const Primitive p = pick(grasp);
   ASSERT_EQ(p.waypoints.size(), 4u);
   EXPECT_EQ(p.waypoints[2].gripper, GripperEvent::close);
-  const Run r = run(p, grasp, false);
+  const Executed r = run(p, grasp, false);
   expect_contacts(p, r, Vector3d::Zero(), false);
   EXPECT_EQ(r.arm->gripper(), GripperState::closed);
   EXPECT_EQ(r.arm->held_object().value_or(""), "object");
@@ -99,11 +100,11 @@ TEST(Primitives, PlaceInAndOnBringTheHeldObjectsBottomToThePlacePointAndRelease)
     // The cuboid is held 3 cm above its bottom centre; the carry orientation is a top-down grasp along x.
     const Isometry3d carry = top_down_grasp({0.45, -0.1, 0.2}, {1, 0, 0});
     const Vector3d tcp_from_bottom(0, 0, 0.03);
-    const Isometry3d base_from_cube = carry;  // the cube's frame at the TCP when it was grasped
+    const Isometry3d tcp_from_cube = Isometry3d::Identity();  // the cube's frame is the TCP's where it was grasped
     const Vector3d place_point(0.55, 0.15, 0.09);
     const Primitive p = in ? place_in(carry, place_point, tcp_from_bottom) : place_on(carry, place_point, tcp_from_bottom);
     EXPECT_EQ(p.name, in ? "place_in" : "place_on");
-    const Run r = run(p, base_from_cube, true);
+    const Executed r = run(p, tcp_from_cube, true);
     expect_contacts(p, r, tcp_from_bottom, true);
     EXPECT_FALSE(r.arm->held_object().has_value()) << "released";
     EXPECT_LT((r.arm->object_pose("object") * tcp_from_bottom - place_point).norm(), 0.005) << "left where placed";
@@ -119,7 +120,7 @@ TEST(Primitives, PoundStrikesThePegWithThePoundPointThreeTimes) {
   int strikes = 0;
   for (const Contact& c : p.contacts) strikes += (c.target - peg).norm() < 1e-12;
   EXPECT_EQ(strikes, 3);
-  const Run r = run(p, grasp, false);
+  const Executed r = run(p, grasp, false);
   expect_contacts(p, r, grasp.inverse() * head, true);
 }
 
@@ -130,7 +131,7 @@ TEST(Primitives, CutSlicesThroughTheStringAlongTheEdge) {
   const Vector3d string_point(0.55, 0.2, 0.08);
   const Primitive p = cut(grasp, edge_mid, edge_dir, string_point);
   EXPECT_EQ(p.contacts.size(), 3u);
-  const Run r = run(p, grasp, false);
+  const Executed r = run(p, grasp, false);
   expect_contacts(p, r, grasp.inverse() * edge_mid, true);
   // Each slice moves the edge along its own direction: the start and end of a stroke lie on the edge's line.
   const int start = sample_of(*r.arm, "down for slice 1"), end = sample_of(*r.arm, "slice 1 end");
@@ -150,7 +151,7 @@ TEST(Primitives, ScoopGoesIntoTheBeansAndToTheDestination) {
   ASSERT_EQ(p.contacts.size(), 2u);
   EXPECT_LT((p.contacts[0].target - (beans - PrimitiveOptions{}.scoop_depth * Vector3d::UnitZ())).norm(), 1e-12);
   EXPECT_LT((p.contacts[1].target - destination).norm(), 1e-12);
-  const Run r = run(p, grasp, false);
+  const Executed r = run(p, grasp, false);
   expect_contacts(p, r, grasp.inverse() * bowl_of_spoon, true);
 }
 
