@@ -132,10 +132,11 @@ void run_act(const ActArgs& args) {
   // Execute on the simulated arm (it refuses limit and velocity violations), and write the trajectory for a real one.
   arm::ExecutionResult executed;
   if (outcome.ok) {
-    arm::SimulatedArm sim(config.arm, config.arm.ready);
+    const arm::GripperState gripper = outcome.primitive.gripper_at_start;
+    arm::SimulatedArm sim(config.arm, config.arm.ready, gripper);
     executed = sim.execute(outcome.path.trajectory);
     if (executed.ok) {
-      arm::TrajectoryWriter writer(config.arm, fs::path(args.out) / "trajectory.jsonl", config.arm.ready);
+      arm::TrajectoryWriter writer(config.arm, fs::path(args.out) / "trajectory.jsonl", config.arm.ready, gripper);
       const arm::ExecutionResult written = writer.execute(outcome.path.trajectory);
       if (!written.ok) throw std::runtime_error("act: writing the trajectory: " + written.error);
     }

@@ -238,42 +238,50 @@ ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm
     out.place = place_target(out.geometry, needed.front(), o.targets);
     if (!out.place->ok()) return fail_geometry(affordance_name(needed.front()) + " place point", out.place->message);
   }
+  // The primitive for a grasp (or carry) pose; built twice, the second time with the gripper turned half a turn.
+  const auto build = [&](const Eigen::Isometry3d& grasp) -> std::optional<Primitive> {
+    switch (request.task) {
+      case Task::kGrasp: return pick(grasp, o.primitives);
+      case Task::kContain: return place_in(grasp, out.place->position, o.held_point, o.primitives);
+      case Task::kSupport: return place_on(grasp, out.place->position, o.held_point, o.primitives);
+      case Task::kPound: return pound(grasp, out.functional->point, *request.target, o.primitives);
+      case Task::kCut:
+        return cut(grasp, out.edge->midpoint, out.edge->direction, *request.target, o.primitives);
+      case Task::kScoop: {
+        const Eigen::Vector3d destination = request.destination ? *request.destination
+                                                                : Eigen::Vector3d(*request.target + Eigen::Vector3d(0, 0.15, 0));
+        return scoop(grasp, out.functional->point, *request.target, destination, o.primitives);
+      }
+    }
+    return std::nullopt;
+  };
   switch (request.task) {
     case Task::kGrasp:
       out.target = out.grasp->position;
-      out.primitive = pick(out.grasp->base_from_tcp, o.primitives);
       break;
     case Task::kContain:
-      out.target = out.place->position;
-      out.primitive = place_in(carry, out.place->position, o.held_point, o.primitives);
-      break;
     case Task::kSupport:
       out.target = out.place->position;
-      out.primitive = place_on(carry, out.place->position, o.held_point, o.primitives);
       break;
     case Task::kPound:
       out.functional = functional_point(out.geometry, datasets::kPound, &*out.grasp);
       if (!out.functional->ok()) return fail_geometry("pound point", out.functional->message);
       out.target = *request.target;
-      out.primitive = pound(out.grasp->base_from_tcp, out.functional->point, *request.target, o.primitives);
       break;
     case Task::kCut:
       out.edge = cut_edge(out.geometry, &*out.grasp);
       if (!out.edge->ok()) return fail_geometry("cut edge", out.edge->message);
       out.target = *request.target;
-      out.primitive = cut(out.grasp->base_from_tcp, out.edge->midpoint, out.edge->direction, *request.target,
-                          o.primitives);
       break;
-    case Task::kScoop: {
+    case Task::kScoop:
       out.functional = functional_point(out.geometry, datasets::kScoop, &*out.grasp);
       if (!out.functional->ok()) return fail_geometry("scoop point", out.functional->message);
       out.target = *request.target;
-      const Eigen::Vector3d destination =
-          request.destination ? *request.destination : Eigen::Vector3d(*request.target + Eigen::Vector3d(0, 0.15, 0));
-      out.primitive = scoop(out.grasp->base_from_tcp, out.functional->point, *request.target, destination, o.primitives);
       break;
-    }
   }
+  const Eigen::Isometry3d flipped = carry * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ());
+  out.primitive = *build(carry);
+  out.flipped = build(flipped);
   out.geometry_seconds = seconds_since(t0);
   out.ok = true;
   out.stage = "geometry";
@@ -283,7 +291,16 @@ ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm
 void plan(ActOutcome& out, const ActConfig& config, const Eigen::VectorXd& q_start) {
   if (!out.ok) throw std::invalid_argument("act: plan() needs a perceived outcome (stage " + out.stage + ")");
   const auto t0 = std::chrono::steady_clock::now();
-  out.path = plan_cartesian_path(config.arm, q_start, GripperState::open, out.primitive.waypoints, config.act.path);
+  out.path = plan_cartesian_path(config.arm, q_start, out.primitive.gripper_at_start, out.primitive.waypoints,
+                                 config.act.path);
+  if (!out.path.ok && out.flipped) {
+    PlannedPath second = plan_cartesian_path(config.arm, q_start, out.flipped->gripper_at_start, out.flipped->waypoints,
+                                             config.act.path);
+    if (second.ok) {
+      out.path = std::move(second);
+      std::swap(out.primitive, *out.flipped);
+    }
+  }
   out.plan_seconds = seconds_since(t0);
   if (!out.path.ok) {
     out.ok = false;

@@ -75,7 +75,10 @@ struct ActOutcome {
   std::optional<FunctionalPoint> functional;  // pound, scoop
   std::optional<CutEdge> edge;                // cut
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  // the point the primitive brings its point to first
-  Primitive primitive;
+  Primitive primitive;  // the one planned (after plan(): the alternative that worked, when the first did not)
+  // The same motion with the gripper turned half a turn about its approach axis (the fingers are symmetric, so it
+  // is the same grasp): plan() tries it when the first runs into a joint limit on the way.
+  std::optional<Primitive> flipped;
   PlannedPath path;
   double geometry_seconds = 0, plan_seconds = 0;
 };

@@ -90,7 +90,9 @@ Primitive place(const char* name, const Eigen::Isometry3d& carry, const Eigen::V
       .contact(place_point, "descend to place point")
       .to(place_point, "release", GripperEvent::open)
       .to(place_point + o.approach_height * kUp, "retreat");
-  return b.build();
+  Primitive p = b.build();
+  p.gripper_at_start = GripperState::closed;
+  return p;
 }
 
 }  // namespace

@@ -41,6 +41,7 @@ struct Primitive {
   std::vector<Waypoint> waypoints;  // in order, from wherever the arm is
   Eigen::Vector3d tcp_from_point = Eigen::Vector3d::Zero();  // the point brought to the targets, in the TCP frame
   std::vector<Contact> contacts;
+  GripperState gripper_at_start = GripperState::open;  // closed for the places: the object is already held
 };
 
 // approach_height straight above the grasp (the base's +z: the paper's grasps come from above), descend, close,

@@ -47,7 +47,8 @@ struct Executed {
 Executed run(const Primitive& primitive, const Isometry3d& base_from_object, bool held_from_start) {
   const ArmModel model = panda();
   Executed r;
-  const GripperState start = held_from_start ? GripperState::closed : GripperState::open;
+  const GripperState start = primitive.gripper_at_start;
+  EXPECT_EQ(start, held_from_start ? GripperState::closed : GripperState::open) << primitive.name;
   r.arm = std::make_unique<SimulatedArm>(model, model.ready, start);
   if (held_from_start) {
     r.arm->attach("object", r.arm->tcp_pose() * base_from_object);  // here: tcp_from_object
