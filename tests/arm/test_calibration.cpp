@@ -10,6 +10,7 @@
 #include "arm/calibration_io.h"
 #include "arm/kinematics.h"
 #include "arm_test_util.h"
+#include "tests/run_affctx.h"
 
 namespace affctx::arm {
 namespace {
@@ -281,6 +282,28 @@ TEST_F(CalibrationFiles, BadFilesNameTheKey) {
                      eye + ", \"camera_from_marker\": " + eye + "}]}")
                 .find("exactly one of"),
             std::string::npos);
+}
+
+TEST_F(CalibrationFiles, TheCommandRecoversTheCameraAndRefusesABadFile) {
+  const Simulated s = simulate(20, 0.001, 0.1 * kDeg, 8);
+  nlohmann::json root;
+  for (size_t i = 0; i < s.pairs.size(); ++i)
+    root["pairs"].push_back({{"joints", std::vector<double>(s.joints[i].data(), s.joints[i].data() + 7)},
+                             {"camera_from_marker", rigid_transform_to_json(s.pairs[i].camera_from_marker)}});
+  const std::filesystem::path pairs = write("pairs.json", root.dump());
+  const affctx::testing::Outcome ok =
+      affctx::testing::run_affctx("calibrate --pairs " + pairs.string() + " --out " + (dir_ / "result.json").string());
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  std::ifstream in(dir_ / "result.json");
+  const nlohmann::json result = nlohmann::json::parse(in);
+  const Eigen::Isometry3d x = rigid_transform_from_json(result.at("base_from_camera").at("matrix"), "result");
+  EXPECT_LT((x.translation() - s.base_from_camera.translation()).norm(), 0.002);
+  EXPECT_LT(testing::rotation_angle(x.linear(), s.base_from_camera.linear()), 0.2 * kDeg);
+
+  const affctx::testing::Outcome bad =
+      affctx::testing::run_affctx("calibrate --pairs " + write("two.json", R"({"pairs": [{"joints": [0]}]})").string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("two.json"), std::string::npos) << bad.output;
 }
 
 }  // namespace
