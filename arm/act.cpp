@@ -419,7 +419,7 @@ cv::Mat render_act(const cv::Mat& bgr, const train::Prediction& prediction, cons
   if (outcome.grasp && outcome.grasp->ok()) {
     const GraspTarget& g = *outcome.grasp;
     const Eigen::Vector3d across = g.base_from_tcp.linear().col(1);
-    const double half = std::max(0.02, 0.5 * g.width + 0.01);
+    const double half = std::max(0.03, 0.5 * g.width + 0.015);
     line(g.position - 0.5 * std::max(0.04, g.length) * g.handle_axis,
          g.position + 0.5 * std::max(0.04, g.length) * g.handle_axis, cyan, 1);
     line(g.position - half * across, g.position + half * across, white, 2);  // the fingers' closing line
@@ -432,6 +432,11 @@ cv::Mat render_act(const cv::Mat& bgr, const train::Prediction& prediction, cons
     line(e.midpoint - 0.5 * e.length * e.direction, e.midpoint + 0.5 * e.length * e.direction, yellow, 2);
     mark(e.midpoint, yellow, "edge");
   }
+  // The path of the primitive's point (the gripper, or the tool's functional point) through its waypoints.
+  const std::vector<Waypoint>& w = outcome.primitive.waypoints;
+  for (size_t k = 1; k < w.size(); ++k)
+    line(w[k - 1].base_from_tcp * outcome.primitive.tcp_from_point, w[k].base_from_tcp * outcome.primitive.tcp_from_point,
+         magenta, 1);
   if (outcome.stage == "done" || outcome.stage == "plan")
     if (!(outcome.place && outcome.place->ok() && outcome.target == outcome.place->position)) mark(outcome.target, magenta, "target");
   std::string caption = outcome.ok ? std::string("planned: ") + outcome.primitive.name

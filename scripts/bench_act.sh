@@ -22,5 +22,5 @@ while read -r side tool; do
   t=$(/usr/bin/python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print('%.3f %s %s' % (j['timing']['total_s'], j['stage'], j['timing']['inference_s']))" "$out/$tool/act.json")
   echo "$tool: total ${t%% *} s (stage $(echo "$t" | cut -d' ' -f2), inference $(echo "$t" | cut -d' ' -f3) s)"
   times+=("${t%% *}")
-done < "$data/category_split.txt"
+done < "$data/novel_split.txt"
 printf '%s\n' "${times[@]}" | sort -n | awk '{a[NR]=$1} END {if (NR) printf "frames %d, median %.3f s, max %.3f s per frame\n", NR, (NR%2 ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2), a[NR]}'
