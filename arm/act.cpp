@@ -161,14 +161,7 @@ const char* task_name(Task task) {
 bool task_needs_target(Task task) { return task == Task::kPound || task == Task::kCut || task == Task::kScoop; }
 
 ActConfig load_act_config(const std::filesystem::path& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::BadFile&) {
-    throw std::runtime_error(file.string() + ": cannot read the arm config");
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(file.string() + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
-  }
+  const YAML::Node root = read_yaml_file(file, "the arm config");
   ActConfig config;
   if (root.IsNull()) return config;
   if (!root.IsMap()) throw std::invalid_argument(file.string() + ": expected a map with arm:, camera:, act:");

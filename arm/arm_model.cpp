@@ -250,15 +250,26 @@ ArmModel parse_arm_model(const YAML::Node& node, const std::string& where) {
   return model;
 }
 
-ArmModel load_arm_model(const std::filesystem::path& file) {
-  YAML::Node root;
+YAML::Node read_yaml_file(const std::filesystem::path& file, const std::string& what) {
   try {
-    root = YAML::LoadFile(file.string());
+    return YAML::LoadFile(file.string());
   } catch (const YAML::BadFile&) {
-    throw std::runtime_error(file.string() + ": cannot read the arm model file");
+    throw std::runtime_error(file.string() + ": cannot read " + what);
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(file.string() + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
+}
+
+std::string format_fixed(double value, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << value;
+  return s.str();
+}
+
+ArmModel load_arm_model(const std::filesystem::path& file) {
+  const YAML::Node root = read_yaml_file(file, "the arm model file");
   if (root.IsNull()) return panda();
   if (!root.IsMap()) throw std::invalid_argument(file.string() + ": expected a map with an `arm:` section");
   return parse_arm_model(root["arm"], file.string());

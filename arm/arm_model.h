@@ -76,4 +76,11 @@ ArmModel parse_arm_model(const YAML::Node& node, const std::string& where);
 // `arm:` section gives panda(). Throws std::runtime_error for an unreadable or malformed file, naming it.
 ArmModel load_arm_model(const std::filesystem::path& file);
 
+// A YAML file's root, for the arm's config readers: std::runtime_error naming the file (and the line) when it
+// cannot be read or parsed. `what` says what the file is ("the arm model file").
+YAML::Node read_yaml_file(const std::filesystem::path& file, const std::string& what);
+
+// `value` with `digits` decimals, for messages.
+std::string format_fixed(double value, int digits);
+
 }  // namespace affctx::arm

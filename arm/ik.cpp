@@ -76,13 +76,6 @@ class GoodEnough final : public ceres::IterationCallback {
   double cost_;
 };
 
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
 
 }  // namespace
 
@@ -136,9 +129,9 @@ void ik_errors(const ArmModel& model, const Eigen::Isometry3d& target, const Eig
 
 std::string IkResult::describe() const {
   constexpr double kDeg = 180.0 / 3.14159265358979323846;
-  return std::string(reached ? "reached" : "not reached") + ": position error " + fixed(position_error * 1e3, 3) +
-         " mm, orientation error " + fixed(orientation_error * kDeg, 3) + " deg, residual " +
-         fixed(residual * 1e3, 3) + " mm, " + std::to_string(seeds_tried) + " seed(s), " +
+  return std::string(reached ? "reached" : "not reached") + ": position error " + format_fixed(position_error * 1e3, 3) +
+         " mm, orientation error " + format_fixed(orientation_error * kDeg, 3) + " deg, residual " +
+         format_fixed(residual * 1e3, 3) + " mm, " + std::to_string(seeds_tried) + " seed(s), " +
          std::to_string(iterations) + " iteration(s)";
 }
 

@@ -12,13 +12,6 @@ namespace {
 
 constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
 
 std::string sample_name(const JointTrajectory& t, int k) {
   const std::string& label = t.samples[k].label;
@@ -60,7 +53,7 @@ std::optional<TrajectoryViolation> check_trajectory(const ArmModel& model, const
       return violation(k, -1, sample_name(trajectory, k) + ": " + std::to_string(s[k].q.size()) +
                                   " joint angles for a " + std::to_string(model.dof()) + "-joint arm");
     if (!std::isfinite(s[k].time) || s[k].time < 0.0 || (k > 0 && s[k].time < s[k - 1].time))
-      return violation(k, -1, sample_name(trajectory, k) + ": time " + fixed(s[k].time, 6) +
+      return violation(k, -1, sample_name(trajectory, k) + ": time " + format_fixed(s[k].time, 6) +
                                   " s is negative, not finite or earlier than the previous sample's");
     for (int j = 0; j < model.dof(); ++j) {
       const JointSpec& spec = model.joints[j];
@@ -68,22 +61,22 @@ std::optional<TrajectoryViolation> check_trajectory(const ArmModel& model, const
       // 1e-9 rad of slack: IK bounds and interpolation land on a limit to rounding, not beyond it.
       if (!std::isfinite(q) || q < spec.lower - 1e-9 || q > spec.upper + 1e-9)
         return violation(k, j, sample_name(trajectory, k) + ": joint " + std::to_string(j + 1) + " at " +
-                                   fixed(q, 4) + " rad is outside its limits [" + fixed(spec.lower, 4) + ", " +
-                                   fixed(spec.upper, 4) + "]");
+                                   format_fixed(q, 4) + " rad is outside its limits [" + format_fixed(spec.lower, 4) + ", " +
+                                   format_fixed(spec.upper, 4) + "]");
       if (k == 0) continue;
       const double dq = std::abs(q - s[k - 1].q[j]);
       const double dt = s[k].time - s[k - 1].time;
       if (dq > spec.max_velocity * dt * (1.0 + 1e-9) + 1e-12)
         return violation(k, j, sample_name(trajectory, k) + ": joint " + std::to_string(j + 1) + " moves " +
-                                   fixed(dq, 5) + " rad in " + fixed(dt, 5) + " s, faster than its limit " +
-                                   fixed(spec.max_velocity, 3) + " rad/s");
+                                   format_fixed(dq, 5) + " rad in " + format_fixed(dt, 5) + " s, faster than its limit " +
+                                   format_fixed(spec.max_velocity, 3) + " rad/s");
     }
   }
   if (q_current) {
     for (int j = 0; j < model.dof(); ++j)
       if (std::abs(s[0].q[j] - (*q_current)[j]) > 1e-6)
-        return violation(0, j, "sample 0: joint " + std::to_string(j + 1) + " starts at " + fixed(s[0].q[j], 6) +
-                                   " rad, but the arm is at " + fixed((*q_current)[j], 6) + " rad");
+        return violation(0, j, "sample 0: joint " + std::to_string(j + 1) + " starts at " + format_fixed(s[0].q[j], 6) +
+                                   " rad, but the arm is at " + format_fixed((*q_current)[j], 6) + " rad");
   }
   if (gripper_current && s[0].gripper != *gripper_current)
     return violation(0, -1, std::string("sample 0: the gripper starts ") + gripper_state_name(s[0].gripper) +
@@ -137,8 +130,8 @@ PlannedPath plan_cartesian_path(const ArmModel& model, const Eigen::VectorXd& q_
       if (jump > options.max_joint_jump) {
         PathFailure failure{w, waypoint.label, s, static_cast<int>(joint), 0.0, 0.0, ""};
         failure.message = segment + ": sample " + std::to_string(s) + " of " + std::to_string(steps) + ": joint " +
-                          std::to_string(joint + 1) + " jumps " + fixed(jump, 3) + " rad (" + fixed(jump * kDeg, 1) +
-                          " deg), above the limit " + fixed(options.max_joint_jump, 3) +
+                          std::to_string(joint + 1) + " jumps " + format_fixed(jump, 3) + " rad (" + format_fixed(jump * kDeg, 1) +
+                          " deg), above the limit " + format_fixed(options.max_joint_jump, 3) +
                           " rad: the path passes a singularity or a joint limit";
         result.failure = failure;
         time_parametrize(model, &result.trajectory, options.timing);

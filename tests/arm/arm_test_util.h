@@ -19,6 +19,12 @@ inline Eigen::VectorXd random_q(const ArmModel& model, std::mt19937& rng, double
   return q;
 }
 
+inline Eigen::Isometry3d moved(const Eigen::Isometry3d& pose, const Eigen::Vector3d& by) {
+  Eigen::Isometry3d p = pose;
+  p.translation() += by;
+  return p;
+}
+
 inline double rotation_angle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return Eigen::AngleAxisd(a.transpose() * b).angle();
 }

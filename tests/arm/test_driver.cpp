@@ -13,11 +13,7 @@ namespace {
 
 using testing::kDeg;
 
-Eigen::Isometry3d moved(const Eigen::Isometry3d& pose, const Eigen::Vector3d& by) {
-  Eigen::Isometry3d p = pose;
-  p.translation() += by;
-  return p;
-}
+using testing::moved;
 
 TEST(SimulatedArm, RefusesAJointLimitViolationAndDoesNotMove) {
   const ArmModel m = panda();

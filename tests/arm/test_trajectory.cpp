@@ -12,11 +12,7 @@ namespace {
 
 using testing::kDeg;
 
-Eigen::Isometry3d moved(const Eigen::Isometry3d& pose, const Eigen::Vector3d& by) {
-  Eigen::Isometry3d p = pose;
-  p.translation() += by;
-  return p;
-}
+using testing::moved;
 
 // A pick from above: from the ready pose to 10 cm above a point, down, close, lift.
 std::vector<Waypoint> pick(const ArmModel& m) {

@@ -18,13 +18,18 @@
 namespace affctx::eval {
 namespace {
 
+// A run folder of the tiny network after 3 iterations, keeping every box it makes (score threshold 0).
+std::filesystem::path train_tiny_run(const std::filesystem::path& run) {
+  train::TrainOptions options;
+  std::ostringstream quiet;
+  options.log = &quiet;
+  train::run_training(train::tiny_experiment(run, 3, {"model.score_threshold=0"}), options);
+  return run;
+}
+
 TEST(Evaluate, ScoresTheSideAsTheNetworkOnTheLoadersSamples) {
   train::TempDir dir;
-  const std::filesystem::path run = dir / "run";
-  train::TrainOptions train_options;
-  std::ostringstream quiet;
-  train_options.log = &quiet;
-  train::run_training(train::tiny_experiment(run, 3, {"model.score_threshold=0"}), train_options);
+  const std::filesystem::path run = train_tiny_run(dir / "run");
 
   const train::Predictor predictor = train::Predictor::from_run(run, {0.f, {}});  // the loader path has no zoom
   EvaluationOptions options;
@@ -95,11 +100,7 @@ TEST(PredictionIo, WritesAndReadsBackTheDetections) {
 
 TEST(InferCommand, WritesEachFramesFilesAndRefusesAMismatchedDepth) {
   train::TempDir dir;
-  const std::filesystem::path run = dir / "run";
-  train::TrainOptions train_options;
-  std::ostringstream quiet;
-  train_options.log = &quiet;
-  train::run_training(train::tiny_experiment(run, 2, {"model.score_threshold=0"}), train_options);
+  const std::filesystem::path run = train_tiny_run(dir / "run");
   const std::filesystem::path tool = train::tiny_dataset() / "tools" / "knife_01";
   const std::string rgb = (tool / "knife_01_00000001_rgb.jpg").string();
 
