@@ -273,8 +273,12 @@ ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm
       break;
   }
   const Eigen::Isometry3d flipped = carry * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ());
-  out.primitive = *build(carry);
-  out.flipped = build(flipped);
+  try {
+    out.primitive = *build(carry);
+    out.flipped = build(flipped);
+  } catch (const std::invalid_argument& e) {  // e.g. a cut edge with no horizontal direction to slice along
+    return fail_geometry(std::string(task_name(request.task)) + " primitive", e.what());
+  }
   out.geometry_seconds = seconds_since(t0);
   out.ok = true;
   out.stage = "geometry";
