@@ -39,8 +39,8 @@ solver:
   warmup_iterations: 200
   clip_grad_norm: 20
   lr_mult:                      # from scratch, conv1 and conv2 must learn too
-    backbone.conv1: 1
-    backbone.conv2: 1
+    backbone.conv1_*: 1
+    backbone.conv2_*: 1
 checkpoint:
   interval: 1000
 log:

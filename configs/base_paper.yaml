@@ -85,9 +85,14 @@ solver:
   clip_grad_norm: 0             # 0: off
   ema_decay: 0                  # > 0: weights.h5 is an exponential moving average of the weights (0: last iterate, the paper)
   bias_lr_mult: 2               # Caffe convention of the public code: biases learn twice as fast, no decay
-  lr_mult:                      # by parameter-name prefix; 0 freezes (the public code freezes conv1 and conv2)
-    backbone.conv1: 0
-    backbone.conv2: 0
+  # Name rules (train/name_rules.h): a dotted-name prefix whose components may hold * and ?, the most specific
+  # rule deciding; a rule that matches no parameter is an error. `affctx params --config C` prints what each touches.
+  lr_mult:                      # 0 freezes: the paper and its code freeze conv1 and conv2
+    backbone.conv1_*: 0         # backbone.conv1_1, conv1_2 (weight and bias)
+    backbone.conv2_*: 0         # backbone.conv2_1, conv2_2
+  decay_mult: {}                # over the default (1 weights, 0 biases); the public code's prototxt keeps decay on
+                                # the fc biases: {detection.fc6.bias: 1, detection.fc7.bias: 1, detection.cls.bias: 1,
+                                # detection.bbox.bias: 1}
 seed: 1
 output_dir: ""                  # empty: runs/<config file name>
 checkpoint:

@@ -358,20 +358,42 @@ def random_boxes(torch, gen, count, width, height, around=None):
     return torch.cat([torch.zeros((count, 1)), boxes], 1)
 
 
+def name_rule_matches(pattern, name):
+    """train/name_rules.h's rule: a dotted-name prefix whose components may hold * and ?; ** spans components."""
+    import fnmatch
+
+    def match(p, n):
+        if not p:
+            return True
+        if p[0] == "**":
+            return any(match(p[1:], n[k:]) for k in range(len(n) + 1))
+        return bool(n) and fnmatch.fnmatchcase(n[0], p[0]) and match(p[1:], n[1:])
+    return match(pattern.split("."), name.split("."))
+
+
+def name_rule_specificity(pattern):
+    parts = [p for p in pattern.split(".") if p != "**"]
+    return (len(parts), sum(ch not in "*?" for p in parts for ch in p))
+
+
 def sgd_groups(model, solver):
-    """torch.optim.SGD groups of train/experiment.cpp's parameter_rules: lr_mult by longest name prefix (0 freezes),
-    biases at bias_lr_mult times their group's rate without weight decay."""
+    """torch.optim.SGD groups of train/experiment.cpp's parameter_rules: lr_mult by the most specific name rule (0
+    freezes), biases at bias_lr_mult times their group's rate without weight decay unless decay_mult says."""
     rules = solver.get("lr_mult", {}) or {}
+    decay_rules = solver.get("decay_mult", {}) or {}
+
+    def decide(table, name, fallback):
+        best, value = None, fallback
+        for pattern, v in table.items():
+            if name_rule_matches(pattern, name) and (best is None or name_rule_specificity(pattern) > best):
+                best, value = name_rule_specificity(pattern), float(v)
+        return value
     groups = {}
     for name, p in model.named_parameters():
-        mult, best = 1.0, -1
-        for prefix, value in rules.items():
-            if (name == prefix or name.startswith(prefix + ".")) and len(prefix) > best:
-                mult, best = float(value), len(prefix)
-        decay = 1.0
+        mult = decide(rules, name, 1.0)
+        decay = decide(decay_rules, name, 0.0 if name.endswith(".bias") else 1.0)
         if name.endswith(".bias"):
             mult *= float(solver.get("bias_lr_mult", 2))
-            decay = 0.0
         if mult == 0:
             p.requires_grad_(False)
             continue

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <sstream>
 
 namespace affctx::train {
 namespace {
@@ -163,8 +164,13 @@ Experiment read_experiment(Config& c, const std::filesystem::path& config_path) 
   s.warmup_iterations = c.get<int64_t>("solver.warmup_iterations", s.warmup_iterations, 0, 100000000);
   s.clip_grad_norm = c.get<double>("solver.clip_grad_norm", s.clip_grad_norm, 0.0, kHuge);
   s.bias_lr_mult = c.get<double>("solver.bias_lr_mult", s.bias_lr_mult, 0.0, 100.0);
-  for (const std::string& prefix : c.subkeys("solver.lr_mult"))
-    s.lr_mult.emplace_back(prefix, c.get<double>("solver.lr_mult." + prefix, 1.0, 0.0, 100.0));
+  for (const char* map : {"solver.lr_mult", "solver.decay_mult"}) {
+    std::vector<NameRule>& rules = std::string(map) == "solver.lr_mult" ? s.lr_mult : s.decay_mult;
+    for (const std::string& pattern : c.subkeys(map)) {
+      const std::string key = std::string(map) + "." + pattern;
+      rules.push_back({pattern, c.get<double>(key, 1.0, 0.0, 100.0), c.origin(key)});
+    }
+  }
 
   e.seed = static_cast<uint64_t>(c.get<int64_t>("seed", 1, 0, std::numeric_limits<int64_t>::max()));
   const std::string out = c.get<std::string>("output_dir", "");
@@ -186,30 +192,63 @@ Experiment load_experiment(const std::filesystem::path& path, const std::vector<
   return read_experiment(config, path);
 }
 
-std::vector<ParamGroupRule> parameter_rules(const SolverSpec& solver, const std::vector<NamedParameter>& params) {
-  std::vector<ParamGroupRule> rules;
-  for (const auto& [prefix, mult] : solver.lr_mult) rules.push_back({prefix, static_cast<float>(mult), 1.0f});
-  auto group_mult = [&](const std::string& name) {
-    size_t best = 0;
-    float mult = 1.0f;
-    bool found = false;
-    for (const auto& r : rules) {
-      const bool match = name == r.prefix || name.rfind(r.prefix + ".", 0) == 0;
-      if (match && (!found || r.prefix.size() > best)) {
-        best = r.prefix.size();
-        mult = r.lr_mult;
-        found = true;
-      }
-    }
-    return mult;
-  };
-  std::vector<ParamGroupRule> out = rules;
+namespace {
+
+bool is_bias(const std::string& name) {
   const std::string suffix = ".bias";
-  for (const auto& [name, var] : params) {
-    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
-      out.push_back({name, group_mult(name) * static_cast<float>(solver.bias_lr_mult), 0.0f});
+  return name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+}  // namespace
+
+std::vector<ParamGroupRule> parameter_rules(const SolverSpec& solver, const std::vector<NamedParameter>& params) {
+  const std::vector<std::string> names = parameter_names(params);
+  const std::vector<int> lr_rule = decide_rules(solver.lr_mult, names, "solver.lr_mult");
+  const std::vector<int> decay_rule = decide_rules(solver.decay_mult, names, "solver.decay_mult");
+  std::vector<ParamGroupRule> out;
+  out.reserve(names.size());
+  for (size_t i = 0; i < names.size(); ++i) {
+    const bool bias = is_bias(names[i]);
+    double lr = lr_rule[i] >= 0 ? solver.lr_mult[lr_rule[i]].value : 1.0;
+    if (bias) lr *= solver.bias_lr_mult;
+    const double decay = decay_rule[i] >= 0 ? solver.decay_mult[decay_rule[i]].value : (bias ? 0.0 : 1.0);
+    out.push_back({names[i], static_cast<float>(lr), static_cast<float>(decay)});
   }
   return out;
+}
+
+std::vector<std::string> frozen_parameters(const SolverSpec& solver, const std::vector<NamedParameter>& params) {
+  std::vector<std::string> frozen;
+  for (const ParamGroupRule& rule : parameter_rules(solver, params))
+    if (rule.lr_mult == 0.0f) frozen.push_back(rule.prefix);
+  return frozen;
+}
+
+std::string describe_parameter_rules(const SolverSpec& solver, const std::vector<NamedParameter>& params) {
+  (void)parameter_rules(solver, params);  // the same errors as training would give
+  const std::vector<std::string> names = parameter_names(params);
+  std::ostringstream out;
+  for (const char* map : {"solver.lr_mult", "solver.decay_mult"}) {
+    const std::vector<NameRule>& rules = std::string(map) == "solver.lr_mult" ? solver.lr_mult : solver.decay_mult;
+    const auto decided = names_decided_by_each_rule(rules, names, map);
+    for (size_t r = 0; r < rules.size(); ++r) {
+      out << map << "." << rules[r].pattern << " = " << rules[r].value;
+      if (!rules[r].origin.empty()) out << "  (" << rules[r].origin << ")";
+      out << ": " << decided[r].size() << " parameters\n";
+      for (const std::string& name : decided[r]) out << "  " << name << "\n";
+    }
+  }
+  int64_t frozen_elements = 0;
+  size_t frozen_count = 0;
+  const std::vector<ParamGroupRule> groups = parameter_rules(solver, params);
+  for (size_t i = 0; i < groups.size(); ++i) {
+    if (groups[i].lr_mult != 0.0f) continue;
+    ++frozen_count;
+    frozen_elements += params[i].second.value().numel();
+  }
+  out << "frozen: " << frozen_count << " of " << params.size() << " parameters (" << frozen_elements
+      << " elements)\n";
+  return out.str();
 }
 
 std::string config_fingerprint(const Experiment& experiment) {

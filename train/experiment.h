@@ -10,6 +10,7 @@
 #include "datasets/umd_dataset.h"
 #include "layers/affcontext_config.h"
 #include "train/config.h"
+#include "train/name_rules.h"
 #include "train/sgd.h"
 
 namespace affctx::train {
@@ -25,7 +26,10 @@ struct SolverSpec {
   int64_t warmup_iterations = 0;
   double clip_grad_norm = 0;
   double bias_lr_mult = 2;
-  std::vector<std::pair<std::string, double>> lr_mult;  // name prefix -> multiplier
+  // Name rules (train/name_rules.h: dotted-name prefixes with * and ?): lr_mult 0 freezes. decay_mult sets the
+  // weight-decay multiplier of what it matches, over the default (1 for weights, 0 for biases).
+  std::vector<NameRule> lr_mult;
+  std::vector<NameRule> decay_mult;
   // > 0: keep an exponential moving average of the weights (train/weight_average.h); weights.h5 then holds the
   // average and weights_last.h5 the last iterate. 0 (the default, and the paper): weights.h5 is the last iterate.
   double ema_decay = 0;
@@ -68,8 +72,17 @@ Experiment load_experiment(const std::filesystem::path& path, const std::vector<
 // their seed (and folder) share it, any other difference changes it. Seed sweeps are grouped by it.
 std::string config_fingerprint(const Experiment& experiment);
 
-// The SGD parameter-group rules of the solver for these parameters: the lr_mult prefixes, and for every bias
-// the Caffe convention of the public code (bias_lr_mult times its group's rate, no weight decay).
+// The SGD parameter groups of the solver for these parameters, one exact-name rule per parameter: the lr_mult
+// rule that decides it (1 where none does), times bias_lr_mult for a bias (the Caffe convention of the public code),
+// and its decay multiplier (1, 0 for a bias, unless a decay_mult rule says otherwise). Throws ConfigError naming the
+// rule, file and line when an lr_mult or decay_mult rule matches no parameter, or two rules tie for one.
 std::vector<ParamGroupRule> parameter_rules(const SolverSpec& solver, const std::vector<NamedParameter>& params);
+
+// The freeze table: each lr_mult and decay_mult rule with its value, origin and the parameters it decides, one
+// rule per line group; then the number of frozen parameters (and their element count).
+std::string describe_parameter_rules(const SolverSpec& solver, const std::vector<NamedParameter>& params);
+
+// The names of the parameters parameter_rules() freezes (lr_mult 0), in model order.
+std::vector<std::string> frozen_parameters(const SolverSpec& solver, const std::vector<NamedParameter>& params);
 
 }  // namespace affctx::train

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iostream>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "datasets/prefetch.h"
@@ -59,11 +60,34 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
   AffContext model(ex.model, init_rng);
   model.train(true);
   const std::vector<NamedParameter> params = model.named_parameters();
+  // The rules before anything else: a rule that matches no parameter stops the run here, naming its line.
+  const std::vector<ParamGroupRule> rules = parameter_rules(ex.solver, params);
+  log << describe_parameter_rules(ex.solver, params);
+
+  CheckpointDir checkpoints(ex.output_dir, ex.keep_last);
+  std::optional<Checkpoint> resume_from;
+  if (options.resume) {
+    resume_from = checkpoints.load_latest(&log);
+    if (!resume_from) log << "no checkpoint in " << checkpoints.folder().string() << ": starting from scratch\n";
+  }
+  std::set<std::string> from_pretrained;  // filled by the import of model.pretrained (next commit)
+  if (!resume_from) {
+    std::vector<std::string> random_frozen;
+    for (const std::string& name : frozen_parameters(ex.solver, params))
+      if (!from_pretrained.count(name)) random_frozen.push_back(name);
+    if (!random_frozen.empty()) {
+      log << "warning: " << random_frozen.size() << " frozen parameters (lr_mult 0) were not loaded from pretrained "
+          << "weights and stay at their random initialisation for the whole run (frozen random filters):";
+      for (const std::string& name : random_frozen) log << " " << name;
+      log << "; set lr_mult 1 for them to train them\n";
+    }
+  }
+
   SgdOptions sgd_options;
   sgd_options.momentum = static_cast<float>(ex.solver.momentum);
   sgd_options.weight_decay = static_cast<float>(ex.solver.weight_decay);
   sgd_options.clip_grad_norm = static_cast<float>(ex.solver.clip_grad_norm);
-  Sgd sgd(params, sgd_options, parameter_rules(ex.solver, params));
+  Sgd sgd(params, sgd_options, rules);
   sgd.disable_frozen_gradients();
   StepScheduleOptions schedule_options;
   schedule_options.base_lr = ex.solver.lr;
@@ -75,20 +99,17 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
   std::optional<WeightAverage> average;
   if (ex.solver.ema_decay > 0) average.emplace(params, ex.solver.ema_decay);
 
-  CheckpointDir checkpoints(ex.output_dir, ex.keep_last);
   int64_t start = 0;
-  if (options.resume) {
-    if (auto ck = checkpoints.load_latest(&log)) {
-      copy_into_parameters(ck->tensors, params, ck->path.string());
-      const NamedTensors averaged = WeightAverage::take_from(&ck->optimizer);
-      sgd.load_state(ck->optimizer);
-      if (average) average->load(averaged, ck->path.string());
-      train_rng.set_state(ck->metadata.at("train_rng"));
-      start = ck->iteration;
-      log << "resuming from " << ck->path.string() << " (iteration " << start << ")\n";
-    } else {
-      log << "no checkpoint in " << checkpoints.folder().string() << ": starting from scratch\n";
-    }
+  if (resume_from) {
+    const Checkpoint& ck = *resume_from;
+    copy_into_parameters(ck.tensors, params, ck.path.string());
+    NamedTensors optimizer = ck.optimizer;
+    const NamedTensors averaged = WeightAverage::take_from(&optimizer);
+    sgd.load_state(optimizer);
+    if (average) average->load(averaged, ck.path.string());
+    train_rng.set_state(ck.metadata.at("train_rng"));
+    start = ck.iteration;
+    log << "resuming from " << ck.path.string() << " (iteration " << start << ")\n";
   }
 
   std::vector<std::string> terms{"rpn_cls", "rpn_bbox", "cls", "bbox"};

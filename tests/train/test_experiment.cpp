@@ -9,6 +9,7 @@
 #include <map>
 
 #include "temp_dir.h"
+#include "layers/affcontext.h"
 #include "train/experiment.h"
 
 namespace affctx::train {
@@ -55,7 +56,7 @@ TEST(Experiment, PaperAndCpuScalesHaveTheIssuesNumbers) {
   EXPECT_EQ(paper.solver.epochs, 5);
   EXPECT_DOUBLE_EQ(paper.solver.momentum, 0.9);
   EXPECT_DOUBLE_EQ(paper.solver.weight_decay, 0.0005);
-  const std::vector<std::pair<std::string, double>> frozen{{"backbone.conv1", 0.0}, {"backbone.conv2", 0.0}};
+  const std::vector<NameRule> frozen{{"backbone.conv1_*", 0.0}, {"backbone.conv2_*", 0.0}};
   EXPECT_EQ(paper.solver.lr_mult, frozen);
   EXPECT_EQ(paper.data.expected_width, 640);
   EXPECT_EQ(paper.data.expected_height, 480);
@@ -112,7 +113,7 @@ TEST(Experiment, SetOverridesAsAffctxTrainPassesThem) {
   EXPECT_DOUBLE_EQ(ex.model.backbone_width, 0.125);     // base_cpu
   EXPECT_DOUBLE_EQ(ex.solver.momentum, 0.9);            // base_paper
   EXPECT_DOUBLE_EQ(ex.solver.clip_grad_norm, 20);       // base_cpu
-  const std::vector<std::pair<std::string, double>> unfrozen{{"backbone.conv1", 1.0}, {"backbone.conv2", 1.0}};
+  const std::vector<NameRule> unfrozen{{"backbone.conv1_*", 1.0}, {"backbone.conv2_*", 1.0}};
   EXPECT_EQ(ex.solver.lr_mult, unfrozen);               // base_cpu's map merged over base_paper's
   // The resolved config carries the overrides, so the run folder's config.yaml reproduces the run.
   const YAML::Node resolved = YAML::Load(ex.resolved_yaml);
@@ -132,11 +133,12 @@ TEST(Experiment, SetOverridesAsAffctxTrainPassesThem) {
 TEST(Experiment, OutputDirAndLrMultOverridesFromAFileOverABase) {
   TempDir dir;
   write_text(dir / "mine.yaml", "base: " + (kConfigs / "affcontext_cpu.yaml").string() +
-                                    "\nsolver:\n  lr: 0.002\n  lr_mult:\n    backbone.conv1: 0\n"
+                                    "\nsolver:\n  lr: 0.002\n  lr_mult:\n    backbone.conv1_1: 0\n"
                                     "output_dir: " + (dir / "out").string() + "\n");
-  const Experiment ex = load_experiment(dir / "mine.yaml", {"solver.lr_mult.backbone.conv2=0.5"});
+  const Experiment ex = load_experiment(dir / "mine.yaml", {"solver.lr_mult.backbone.conv2_*=0.5"});
   EXPECT_DOUBLE_EQ(ex.solver.lr, 0.002);
-  const std::vector<std::pair<std::string, double>> mult{{"backbone.conv1", 0.0}, {"backbone.conv2", 0.5}};
+  // base_cpu's two rules, the file's new one, the override of base_cpu's second.
+  const std::vector<NameRule> mult{{"backbone.conv1_*", 1.0}, {"backbone.conv2_*", 0.5}, {"backbone.conv1_1", 0.0}};
   EXPECT_EQ(ex.solver.lr_mult, mult);
   EXPECT_EQ(ex.output_dir, dir / "out");
   EXPECT_EQ(ex.name, "mine");
@@ -169,7 +171,7 @@ TEST(Experiment, SchemaErrorsNameTheKeyTheFileAndTheLine) {
       {"model:\n  backbone_width: 0\n", "model.backbone_width", "out of range", 3},
       {"solver:\n  momentum: 1.5\n", "solver.momentum", "out of range", 3},
       {"solver:\n  lr: 0\n", "solver.lr", "must be > 0", 3},
-      {"solver:\n  lr_mult:\n    backbone.conv1: -1\n", "solver.lr_mult.backbone.conv1", "out of range", 4},
+      {"solver:\n  lr_mult:\n    backbone.conv1_1: -1\n", "solver.lr_mult.backbone.conv1_1", "out of range", 4},
       {"checkpoint:\n  keep_last: 0\n", "checkpoint.keep_last", "out of range", 3},
       {"seed: -1\n", "seed", "out of range", 2},
       {"data:\n  table_max_height_mm: 0\n", "data.table_max_height_mm", "out of range", 3},
@@ -252,25 +254,53 @@ TEST(Experiment, MissingDataRootIsAnErrorNamingTheKey) {
 TEST(Experiment, ParameterRulesGiveBiasesTwiceTheirGroupsRateAndNoDecay) {
   SolverSpec solver;
   solver.bias_lr_mult = 2;
-  solver.lr_mult = {{"backbone.conv1", 0.0}, {"mask", 0.5}};
+  solver.lr_mult = {{"backbone.conv1_*", 0.0}, {"mask", 0.5}};
+  solver.decay_mult = {{"detection.fc6.bias", 1.0}};
   Variable w(Tensor({2}), true), b(Tensor({2}), true);
-  const std::vector<NamedParameter> params{{"backbone.conv1.conv1_1.weight", w},
-                                           {"backbone.conv1.conv1_1.bias", b},
-                                           {"mask.conv1.bias", b},
-                                           {"rpn.conv.bias", b}};
+  const std::vector<NamedParameter> params{{"backbone.conv1_1.weight", w}, {"backbone.conv1_1.bias", b},
+                                           {"backbone.conv10_1.weight", w}, {"mask.conv1.bias", b},
+                                           {"rpn.conv.bias", b},           {"detection.fc6.bias", b}};
   const std::vector<ParamGroupRule> rules = parameter_rules(solver, params);
+  ASSERT_EQ(rules.size(), params.size());  // one exact rule per parameter, in order
   auto rule_of = [&](const std::string& name) {
     for (const ParamGroupRule& r : rules)
       if (r.prefix == name) return r;
     ADD_FAILURE() << "no rule for " << name;
     return ParamGroupRule{};
   };
-  EXPECT_FLOAT_EQ(rule_of("backbone.conv1").lr_mult, 0.0f);
-  EXPECT_FLOAT_EQ(rule_of("backbone.conv1.conv1_1.bias").lr_mult, 0.0f);  // frozen stays frozen
+  EXPECT_FLOAT_EQ(rule_of("backbone.conv1_1.weight").lr_mult, 0.0f);
+  EXPECT_FLOAT_EQ(rule_of("backbone.conv1_1.weight").decay_mult, 1.0f);
+  EXPECT_FLOAT_EQ(rule_of("backbone.conv1_1.bias").lr_mult, 0.0f);  // frozen stays frozen
+  EXPECT_FLOAT_EQ(rule_of("backbone.conv10_1.weight").lr_mult, 1.0f);  // `_` is literal: conv10_1 is not conv1_*
   EXPECT_FLOAT_EQ(rule_of("mask.conv1.bias").lr_mult, 1.0f);
   EXPECT_FLOAT_EQ(rule_of("mask.conv1.bias").decay_mult, 0.0f);
   EXPECT_FLOAT_EQ(rule_of("rpn.conv.bias").lr_mult, 2.0f);
-  for (const ParamGroupRule& r : rules) EXPECT_NE(r.prefix, "backbone.conv1.conv1_1.weight");
+  EXPECT_FLOAT_EQ(rule_of("detection.fc6.bias").decay_mult, 1.0f);  // the public code's decay on the fc biases
+  EXPECT_EQ(frozen_parameters(solver, params),
+            (std::vector<std::string>{"backbone.conv1_1.weight", "backbone.conv1_1.bias"}));
+}
+
+TEST(Experiment, AnLrMultRuleThatMatchesNothingIsAnErrorNamingTheRuleTheFileAndTheLine) {
+  TempDir dir;
+  const fs::path file = dir / "x.yaml";
+  // The paper configs' old rule: no parameter has a component "conv1", so it froze nothing, silently.
+  write_text(file, "base: " + (kConfigs / "affcontext_cpu.yaml").string() +
+                       "\nsolver:\n  lr_mult:\n    backbone.conv1: 0\n");
+  const Experiment ex = load_experiment(file);  // the schema is fine; the rule is checked against the network
+  Rng rng(1);
+  const AffContext model(ex.model, rng);
+  const std::string error = error_of<ConfigError>([&] { parameter_rules(ex.solver, model.named_parameters()); });
+  EXPECT_TRUE(contains(error, "solver.lr_mult.backbone.conv1")) << error;
+  EXPECT_TRUE(contains(error, file.string() + ":4")) << error;
+  EXPECT_TRUE(contains(error, "matches no parameter")) << error;
+  EXPECT_TRUE(contains(error, "backbone.conv1_1.weight")) << error;  // shows what the names look like
+
+  write_text(file, "base: " + (kConfigs / "affcontext_cpu.yaml").string() +
+                       "\nsolver:\n  decay_mult:\n    detection.fc8.bias: 1\n");
+  const Experiment ex2 = load_experiment(file);
+  const std::string error2 = error_of<ConfigError>([&] { parameter_rules(ex2.solver, model.named_parameters()); });
+  EXPECT_TRUE(contains(error2, "solver.decay_mult.detection.fc8.bias")) << error2;
+  EXPECT_TRUE(contains(error2, file.string() + ":4")) << error2;
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <thread>
 
+#include "layers/affcontext.h"
 #include "temp_dir.h"
 #include "tiny_run.h"
 #include "train/checkpoint.h"
@@ -122,6 +123,40 @@ TEST(Trainer, ResumedRunGivesExactlyTheLossesOfAnUninterruptedOne) {
     for (int64_t k = 0; k < last.tensors[i].second.numel(); ++k)
       differ = std::max(differ, std::abs(double(averaged.tensors[i].second[k]) - last.tensors[i].second[k]));
   EXPECT_GT(differ, 0.0);
+}
+
+TEST(Trainer, FrozenParametersStayAsInitialisedAndAreWarnedAboutWithoutPretrainedWeights) {
+  SerialOpenMp serial;
+  TempDir dir;
+  const Experiment ex = tiny_experiment(dir / "run", 3, {"solver.lr_mult.backbone.conv1_*=0"});
+  std::ostringstream log;
+  TrainOptions options;
+  options.log = &log;
+  const TrainResult r = run_training(ex, options);
+  ASSERT_TRUE(r.finished);
+  // The rules and what they decide come first in the log; then the warning names each frozen random tensor.
+  EXPECT_NE(log.str().find("solver.lr_mult.backbone.conv1_* = 0"), std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("warning: 4 frozen parameters (lr_mult 0) were not loaded from pretrained weights"),
+            std::string::npos) << log.str();
+  EXPECT_NE(log.str().find("backbone.conv1_2.bias"), std::string::npos) << log.str();
+  // Frozen means frozen: conv1 ends as it was initialised, conv2 (lr_mult 1 in base_cpu) does not.
+  Rng rng(ex.seed);
+  const AffContext initial(ex.model, rng);
+  const WeightsFile trained = read_weights(r.weights);
+  auto value = [&](const std::string& name) {
+    for (const auto& [n, t] : trained.tensors)
+      if (n == name) return t;
+    ADD_FAILURE() << name;
+    return Tensor();
+  };
+  for (const auto& [name, p] : initial.named_parameters()) {
+    if (name != "backbone.conv1_1.weight" && name != "backbone.conv2_1.weight") continue;
+    const Tensor t = value(name);
+    int64_t moved = 0;
+    for (int64_t i = 0; i < t.numel(); ++i) moved += t.data()[i] != p.value().data()[i];
+    if (name == "backbone.conv1_1.weight") EXPECT_EQ(moved, 0) << name;
+    else EXPECT_GT(moved, 0) << name;
+  }
 }
 
 TEST(Trainer, WritesTheResolvedConfigTheCurveAndTheFinalWeights) {
