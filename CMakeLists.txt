@@ -52,6 +52,8 @@ find_package(CLI11 QUIET)
 affctx_require(CLI11_FOUND "CLI11" libcli11-dev)
 find_package(nlohmann_json 3 QUIET)
 affctx_require(nlohmann_json_FOUND "nlohmann JSON" nlohmann-json3-dev)
+find_package(Protobuf QUIET)
+affctx_require(Protobuf_FOUND "Protocol Buffers (to read Caffe .caffemodel weights)" "libprotobuf-dev protobuf-compiler")
 find_package(Threads REQUIRED)
 
 # Each folder is one library; dependencies point one way: autograd <- layers <- datasets/train/eval/arm <- apps.
@@ -74,7 +76,12 @@ affctx_library(affctx_layers layers affctx_autograd ${OpenCV_LIBS})
 affctx_library(affctx_sim sim affctx_autograd Eigen3::Eigen ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 affctx_library(affctx_datasets datasets affctx_layers affctx_sim ${OpenCV_LIBS} PkgConfig::MATIO
                HDF5::HDF5 Threads::Threads nlohmann_json::nlohmann_json)
-affctx_library(affctx_train train affctx_layers affctx_datasets yaml-cpp ${OpenCV_LIBS} HDF5::HDF5)
+affctx_library(affctx_train train affctx_layers affctx_datasets yaml-cpp ${OpenCV_LIBS} HDF5::HDF5 protobuf::libprotobuf)
+# train/ reads .caffemodel files through classes generated from our own minimal subset of Caffe's caffe.proto;
+# they land in the build tree as train/proto/caffe_weights.pb.{h,cc}.
+protobuf_generate(TARGET affctx_train PROTOS ${CMAKE_SOURCE_DIR}/train/proto/caffe_weights.proto
+                  IMPORT_DIRS ${CMAKE_SOURCE_DIR} PROTOC_OUT_DIR ${CMAKE_BINARY_DIR})
+target_include_directories(affctx_train PUBLIC ${CMAKE_BINARY_DIR})
 affctx_library(affctx_eval eval affctx_train affctx_layers affctx_datasets ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 affctx_library(affctx_arm arm affctx_train affctx_datasets affctx_sim Ceres::ceres yaml-cpp nlohmann_json::nlohmann_json)
 

@@ -32,6 +32,8 @@ model:
   norm: none                    # none (paper) | group: GroupNorm after each conv of backbone and mask branch
   norm_groups: 8
   input_std: 60                 # from scratch: the input is divided by 60 (1 for ImageNet weights, raw pixels)
+  pretrained: ""                # ImageNet VGG-16 weights (.caffemodel, Keras .h5, converted torchvision, or the
+                                # output of `affctx weights import`) loaded when a training starts; needs input_std: 1
   rpn_channels: 512
   anchor_scales: [2, 4, 8, 16, 32]
   anchor_ratios: [0.5, 1, 2]

@@ -1,11 +1,20 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages affctx builds with, only those that are missing, without prompting.
-# Usage: scripts/install_deps.sh [extra-package ...]
+# Usage: scripts/install_deps.sh [--python] [extra-package ...]
+#   --python also installs what scripts/convert_torchvision_vgg16.py needs (python3-torch, python3-h5py; about
+#   1 GB): only for importing torchvision VGG-16 weights, and for the test of that route (skipped without them).
 set -euo pipefail
 
+extra=()
+for arg in "$@"; do
+  if [ "$arg" = "--python" ]; then extra+=(python3-torch python3-h5py); else extra+=("$arg"); fi
+done
+
+# libprotobuf-dev and protobuf-compiler: reading Caffe .caffemodel weights (train/proto/caffe_weights.proto).
 packages=(g++ make cmake pkg-config git ca-certificates
           libeigen3-dev libopencv-dev libhdf5-dev libmatio-dev libceres-dev libsuitesparse-dev
-          libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev "$@")
+          libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
+          libprotobuf-dev protobuf-compiler ${extra[@]+"${extra[@]}"})
 
 missing=()
 for p in "${packages[@]}"; do

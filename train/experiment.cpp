@@ -149,6 +149,11 @@ Experiment read_experiment(Config& c, const std::filesystem::path& config_path) 
   e.scale_jitter_min = static_cast<float>(jitter[0]);
   e.scale_jitter_max = static_cast<float>(jitter[1]);
   e.model = read_model(c);
+  e.pretrained = c.get<std::string>("model.pretrained", "");
+  if (!e.pretrained.empty() && e.model.input_std != 1.0)
+    throw ConfigError(c.origin("model.input_std") + ": model.input_std: must be 1 with model.pretrained (" +
+                      c.origin("model.pretrained") + "): ImageNet VGG-16 weights expect the mean-subtracted input in "
+                      "raw 0..255 units; the from-scratch scaling (60) is for He-initialised networks only");
 
   SolverSpec& s = e.solver;
   s.lr = c.get<double>("solver.lr", s.lr, 0.0, 10.0);

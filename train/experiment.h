@@ -51,6 +51,9 @@ struct Experiment {
   // [lo, hi] (datasets::zoom_sample). [1, 1] (the default, and the paper) leaves samples as they are.
   float scale_jitter_min = 1.f, scale_jitter_max = 1.f;
   AffContextConfig model;
+  // model.pretrained: ImageNet VGG-16 weights (train/pretrained.h) copied into the network when a training starts
+  // (not at a resume: the checkpoint holds what they became). Empty: the network keeps its initialisation.
+  std::filesystem::path pretrained;
   SolverSpec solver;
   uint64_t seed = 1;
   std::filesystem::path output_dir;

@@ -15,6 +15,7 @@
 #include "train/loss_plot.h"
 #include "train/lr_schedule.h"
 #include "train/memory.h"
+#include "train/pretrained.h"
 #include "train/progress.h"
 #include "train/signals.h"
 #include "train/weight_average.h"
@@ -70,7 +71,15 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
     resume_from = checkpoints.load_latest(&log);
     if (!resume_from) log << "no checkpoint in " << checkpoints.folder().string() << ": starting from scratch\n";
   }
-  std::set<std::string> from_pretrained;  // filled by the import of model.pretrained (next commit)
+  // ImageNet weights go in when a training starts, never at a resume (the checkpoint holds what they became).
+  std::set<std::string> from_pretrained;
+  if (!resume_from && !ex.pretrained.empty()) {
+    const ImportReport report = import_pretrained(ex.pretrained, ex.model, params);
+    write_file_atomically(ex.output_dir / "import_report.txt", report.text());
+    log << report.summary() << " (report: " << (ex.output_dir / "import_report.txt").string() << ")\n";
+    const std::vector<std::string> filled = report.filled_names();
+    from_pretrained.insert(filled.begin(), filled.end());
+  }
   if (!resume_from) {
     std::vector<std::string> random_frozen;
     for (const std::string& name : frozen_parameters(ex.solver, params))
@@ -79,7 +88,9 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
       log << "warning: " << random_frozen.size() << " frozen parameters (lr_mult 0) were not loaded from pretrained "
           << "weights and stay at their random initialisation for the whole run (frozen random filters):";
       for (const std::string& name : random_frozen) log << " " << name;
-      log << "; set lr_mult 1 for them to train them\n";
+      log << (ex.pretrained.empty() ? std::string("; set model.pretrained (README: Starting from ImageNet weights) or "
+                                                  "lr_mult 1 for them\n")
+                                    : "; " + ex.pretrained.string() + " has no tensor for them\n");
     }
   }
 

@@ -102,6 +102,8 @@ std::string read_string_attribute(const std::filesystem::path& path, hid_t attri
     char* text = nullptr;
     H5Handle memtype(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(memtype.get(), H5T_VARIABLE);
+    // HDF5 converts no variable-length string between character sets: read h5py's UTF-8 strings as UTF-8.
+    H5Tset_cset(memtype.get(), H5Tget_cset(type.get()));
     if (H5Aread(attribute, memtype.get(), &text) < 0) fail(path, "cannot read attribute '" + key + "'");
     std::string value = text ? text : "";
     H5Dvlen_reclaim(memtype.get(), space.get(), H5P_DEFAULT, &text);

@@ -1,0 +1,61 @@
+// affctx weights import --from FILE [--format auto|caffe|keras|torchvision] --config C.yaml --out W.h5 [--set k=v]:
+// ImageNet VGG-16 weights (train/pretrained.h) for the network of a config, written as an affctx weights file that
+// holds the imported tensors under our names (only those: the rest of the network keeps its initialisation when
+// model.pretrained: W.h5 loads it). Prints the import report and writes it beside W.h5 (W.import.txt).
+#include <iostream>
+#include <memory>
+
+#include "apps/command.h"
+#include "datasets/atomic_file.h"
+#include "layers/affcontext.h"
+#include "train/experiment.h"
+#include "train/pretrained.h"
+#include "train/weights_io.h"
+
+namespace affctx::apps {
+namespace {
+
+GroupRegistration weights_group("weights", "Weight files: import ImageNet VGG-16 weights (Caffe, Keras, torchvision)");
+
+struct ImportArgs {
+  std::string from, format = "auto", config, out;
+  std::vector<std::string> set;
+};
+
+Registration import_command("weights import",
+                            "ImageNet VGG-16 weights (.caffemodel, Keras .h5, torchvision via "
+                            "scripts/convert_torchvision_vgg16.py) -> an affctx weights file for a config",
+                            [](CLI::App& sub) {
+  auto args = std::make_shared<ImportArgs>();
+  sub.add_option("--from", args->from, "the weight file")->required()->check(CLI::ExistingFile);
+  sub.add_option("--format", args->format, "auto (default: from the contents), caffe, keras or torchvision")
+      ->check(CLI::IsMember({"auto", "caffe", "keras", "torchvision"}));
+  sub.add_option("--config,-c", args->config, "the experiment config whose network receives the weights")
+      ->required()->check(CLI::ExistingFile);
+  sub.add_option("--out,-o", args->out, "the affctx weights file to write (.h5)")->required();
+  sub.add_option("--set", args->set, "override a config key (repeatable)");
+  sub.callback([args] {
+    const train::Experiment ex = train::load_experiment(args->config, args->set);
+    Rng init_rng(ex.seed);
+    const AffContext model(ex.model, init_rng);
+    const std::vector<NamedParameter> params = model.named_parameters();
+    const train::ImportReport report =
+        train::import_pretrained(args->from, ex.model, params, train::parse_pretrained_format(args->format));
+    train::WeightsFile out;
+    for (const auto& [name, param] : params)
+      for (const std::string& filled : report.filled_names())
+        if (filled == name) out.tensors.emplace_back(name, param.value());
+    out.attributes["imported_from"] = args->from + " (" + train::pretrained_format_name(report.format) + ")";
+    out.attributes["import_report"] = report.text();
+    out.attributes["config"] = ex.resolved_yaml;
+    train::save_weights(args->out, out);
+    std::filesystem::path report_path = args->out;
+    report_path.replace_extension(".import.txt");
+    write_file_atomically(report_path, report.text());
+    std::cout << report.text() << "wrote " << args->out << " (" << out.tensors.size() << " tensors) and "
+              << report_path.string() << "\n";
+  });
+});
+
+}  // namespace
+}  // namespace affctx::apps
