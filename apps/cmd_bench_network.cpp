@@ -23,6 +23,7 @@
 #include "layers/affcontext.h"
 #include "train/experiment.h"
 #include "train/memory.h"
+#include "train/pretrained.h"
 #include "train/sgd.h"
 
 namespace affctx::apps {
@@ -170,6 +171,10 @@ void run(const Options& opt) {
   Rng init_rng(ex.seed);
   AffContext model(ex.model, init_rng);
   const std::vector<NamedParameter> params = model.named_parameters();
+  // With model.pretrained the network starts as a training would: a network of raw-pixel ImageNet units would
+  // overflow from a random start.
+  if (!ex.pretrained.empty())
+    std::cout << train::import_pretrained(ex.pretrained, ex.model, params).summary() << "\n";
   int64_t parameter_count = 0;
   for (const auto& [name, p] : params) parameter_count += p.value().numel();
   train::SgdOptions sgd_options;

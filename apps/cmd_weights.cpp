@@ -57,5 +57,43 @@ Registration import_command("weights import",
   });
 });
 
+struct StandinArgs {
+  std::string config, out;
+  std::vector<std::string> set;
+  double input_std = 60;
+};
+
+// A stand-in for ImageNet weights where none is at hand (tests, dry runs of a pretrained config on the synthetic
+// data): the 13 convs of the config's network at their He initialisation, conv1_1 divided by `input_std` so that
+// the raw 0..255 input (model.input_std: 1) gives O(1) activations, as the from-scratch configs' input scaling
+// does. It is random, and its attributes say so; its scores say nothing about ImageNet weights.
+Registration standin_command("weights standin",
+                             "RANDOM stand-in for ImageNet VGG-16 weights (the config's convs, He-initialised), to "
+                             "dry-run a pretrained config without the real file",
+                             [](CLI::App& sub) {
+  auto args = std::make_shared<StandinArgs>();
+  sub.add_option("--config,-c", args->config, "the experiment config")->required()->check(CLI::ExistingFile);
+  sub.add_option("--out,-o", args->out, "the affctx weights file to write (.h5)")->required();
+  sub.add_option("--input-std", args->input_std, "conv1_1 is divided by this (default 60, the input's scale)");
+  sub.add_option("--set", args->set, "override a config key (repeatable)");
+  sub.callback([args] {
+    const train::Experiment ex = train::load_experiment(args->config, args->set);
+    Rng init_rng(ex.seed + 1000);  // not the training's own initialisation
+    const AffContext model(ex.model, init_rng);
+    train::WeightsFile out;
+    for (const auto& [name, param] : model.named_parameters()) {
+      if (name.rfind("backbone.conv", 0) != 0) continue;
+      Tensor t = param.value().clone();
+      if (name == "backbone.conv1_1.weight")
+        for (int64_t i = 0; i < t.numel(); ++i) t.data()[i] = static_cast<float>(t.data()[i] / args->input_std);
+      out.tensors.emplace_back(name, t);
+    }
+    out.attributes["imported_from"] = "RANDOM stand-in (affctx weights standin), not ImageNet weights";
+    train::save_weights(args->out, out);
+    std::cout << "wrote " << args->out << ": " << out.tensors.size()
+              << " RANDOM backbone tensors standing in for ImageNet weights\n";
+  });
+});
+
 }  // namespace
 }  // namespace affctx::apps

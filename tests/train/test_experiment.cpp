@@ -69,6 +69,21 @@ TEST(Experiment, PaperAndCpuScalesHaveTheIssuesNumbers) {
   EXPECT_EQ(load_experiment(kConfigs / "obj_wise_cpu.yaml").model.variant_name(), "Obj-wise");
 }
 
+TEST(Experiment, TheRealUmdCpuConfigStartsFromImageNetWeightsAtWidthOneWithConv1AndConv2Frozen) {
+  const Experiment ex = load_experiment(kConfigs / "affcontext_umd_cpu.yaml");
+  EXPECT_DOUBLE_EQ(ex.model.backbone_width, 1.0);
+  EXPECT_DOUBLE_EQ(ex.model.input_std, 1.0);  // raw pixel units, as ImageNet weights expect
+  EXPECT_EQ(ex.model.norm, "none");
+  EXPECT_EQ(ex.model.backbone_pools, 4);
+  EXPECT_FALSE(ex.pretrained.empty());
+  EXPECT_EQ(ex.model.variant_name(), "AffContext");
+  EXPECT_DOUBLE_EQ(ex.solver.lr, 0.001);      // the paper's, not the from-scratch CPU configs' 0.01
+  const std::vector<NameRule> frozen{{"backbone.conv1_*", 0.0}, {"backbone.conv2_*", 0.0}};
+  EXPECT_EQ(ex.solver.lr_mult, frozen);
+  EXPECT_EQ(ex.data.preprocess.shorter_side, 192);
+  EXPECT_EQ(ex.model.mask_size(), 56);
+}
+
 // The resolved YAML as a tree, with the two ablation switches taken out.
 YAML::Node without_switches(const Experiment& ex) {
   YAML::Node tree = YAML::Load(ex.resolved_yaml);
