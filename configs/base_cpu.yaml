@@ -1,12 +1,19 @@
 # CPU-scale AffContext: the paper's network with narrower layers and smaller images, sized to train in minutes on 2
-# cores. Departures from the paper (scale, from-scratch training, depth, zoom): an eighth of VGG-16's width,
-# 320x240 inputs, a 56x56 mask, backbone stride 8 (the fourth max-pool dropped), smaller anchors (a UMD-like tool
-# is 30-130 px long at 320x240), GroupNorm after the convs of the backbone and the mask branch, a higher learning
-# rate with warm-up and clipping because it trains from scratch without ImageNet weights, depth as the height above
-# the support plane under the object instead of per-image min-max, and a zoom: every training frame is also seen
-# zoomed 2x onto its object (data.object_zoom), and evaluation runs a second pass on the window zoomed 2x onto the
-# top detection (eval.zoom). README: 0.289 -> 0.466 on the novel categories from the zoom at seed 1. The variant
-# switches mean the same as in the paper.
+# cores, from scratch. Every departure from base_paper.yaml (the variant switches mean the same as in the paper):
+#   data:   320x240 inputs (shorter side 240, max 320; the paper: 600/1000); depth as the height above the support
+#           plane under the object (depth_mode table; base_paper: per-image min-max); the zoom (object_zoom 2:
+#           every training frame also zoomed 2x onto its object, four samples per frame per epoch); an HDF5 cache.
+#   model:  an eighth of VGG-16's width (8..64 channels); backbone stride 8 (the fourth max-pool dropped); GroupNorm
+#           after the convs of the backbone and the mask branch; anchor scales 2-16 x stride 8 = 16-128 px (a UMD-like
+#           tool is 30-130 px long at 320x240; the paper: 2-32 x 16 = 32-512 px); RPN 128 channels (512); RPN top-N
+#           2000/300 in training, 1000/100 at test (12000/2000, 6000/1000); fc layers 256 wide (4096) with dropout
+#           0.25 (none); mask branch 64 and 32 channels (512, 512), deconvolutions [4, 2, 1] three times: 7 -> 14
+#           (the attention map; the paper: 30) -> 28 -> 56 (the mask; 244); score threshold 0.5 (the demo's 0.9).
+#   solver: lr 0.01 (0.001) with a 200-iteration warm-up and gradient clipping at norm 20; 3 epochs of four samples
+#           per frame (5 of two) with one lr step, after epoch 2 (the paper steps every 2 epochs: after 2 and 4);
+#           conv1 and conv2 train (lr_mult 1; the paper freezes them, for ImageNet weights the CPU configs lack).
+#   eval:   a second pass zoomed 2x onto the top detection (eval.zoom 2). README: 0.289 -> 0.466 on the novel
+#           categories from the zoom at seed 1.
 base: base_paper.yaml
 data:
   shorter_side: 240

@@ -1,5 +1,7 @@
 # Paper-scale AffContext (Chu, Xu, Tang, Vela) on the UMD part-affordance dataset, novel-category split.
-# Every key is listed with its value; variant files include this one with `base:` and change the switches.
+# Every key is listed with its value: the paper's, the public code's where the paper does not say (each such key
+# says so), and from-scratch settings where ImageNet weights are absent (input_std, He initialisation); variant
+# files include this one with `base:` and change the switches.
 # VGG-16 at width 1 and 600 px is slow on a CPU (seconds per iteration): the *_cpu.yaml twins are the defaults.
 data:
   kind: umd
@@ -26,7 +28,8 @@ model:
   mask_loss: ce                 # ce | kl (ranked)
   multi: false
   multi_ranks: 3
-  attention_alpha: scalar       # scalar (paper, init 0) | per_channel (public code, init 1)
+  attention_alpha: scalar       # scalar (paper, init 0) | per_channel (public code's scale, init 1)
+  attention_softmax: paper      # paper: w_ji normalised over the summed positions i | code: the public code's, over j
   backbone_width: 1.0
   backbone_pools: 4             # VGG-16's 4 max-pools: stride 16
   norm: none                    # none (paper) | group: GroupNorm after each conv of backbone and mask branch
@@ -56,13 +59,14 @@ model:
   roi_sampling_ratio: 2
   roi_aligned: false
   fc_dim: 4096
-  dropout: 0.5
+  dropout: 0                    # the paper does not say; the public prototxt has no dropout (py-faster-rcnn's VGG-16: 0.5)
   class_specific_bbox: true
   mask_channels: 512
   mask_fine_channels: 512
   deconv1: [8, 4, 1]            # kernel, stride, pad: 7 -> 30 (the attention map)
   deconv2: [8, 4, 1]            # 30 -> 122
   deconv3: [4, 2, 1]            # 122 -> 244 (the mask)
+  mask_outside_box: background  # RoI pixels outside the gt box: background | ignore (the public code's -1)
   w_rpn_cls: 1
   w_rpn_bbox: 1
   rpn_sigma: 3

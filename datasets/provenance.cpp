@@ -2,12 +2,50 @@
 
 #include <filesystem>
 
+#include <map>
+
 #include "datasets/atomic_file.h"
+#include "datasets/umd_format.h"
 
 namespace affctx::datasets {
 
 bool is_synthetic_dataset(const std::string& root) {
   return std::filesystem::exists(std::filesystem::path(root) / kSyntheticMarkerFile);
+}
+
+bool is_real_umd_dataset(const std::string& root) {
+  namespace fs = std::filesystem;
+  if (is_synthetic_dataset(root)) return false;
+  const fs::path tools = fs::path(root) / "tools";
+  std::error_code error;
+  if (!fs::is_directory(tools, error)) return false;
+  std::map<std::string, int> frames;
+  int tool_count = 0;
+  for (const auto& tool : fs::directory_iterator(tools, error)) {
+    if (!tool.is_directory()) continue;
+    ++tool_count;
+    const std::string name = tool.path().filename().string();
+    const std::string category = name.substr(0, name.rfind('_'));
+    for (const auto& file : fs::directory_iterator(tool.path(), error)) {
+      const std::string f = file.path().filename().string();
+      if (f.size() > 8 && f.compare(f.size() - 8, 8, "_rgb.jpg") == 0) ++frames[category];
+    }
+  }
+  if (tool_count != 105) return false;
+  for (const CategoryInfo& c : umd_categories())
+    if (frames[c.name] != c.real_frames) return false;
+  return true;
+}
+
+std::string data_kind_of(const std::string& root) {
+  if (is_synthetic_dataset(root)) return "synthetic";
+  return is_real_umd_dataset(root) ? "umd" : "umd_format";
+}
+
+std::string data_kind_words(const std::string& kind) {
+  if (kind == "umd") return "real UMD";
+  if (kind == "umd_format") return "UMD-format";
+  return kind;  // "synthetic"
 }
 
 void write_synthetic_marker(const std::string& root, const std::string& description) {

@@ -32,7 +32,7 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
   info.variant = {{"attention", ex.model.attention}, {"attribute", ex.model.attribute},
                   {"mask_loss", ex.model.mask_loss}, {"multi", ex.model.multi},
                   {"config", ex.config_path.string()}, {"weights", predictor.weights().string()}};
-  info.data_kind = datasets::is_synthetic_dataset(data.root()) ? "synthetic" : "umd";
+  info.data_kind = datasets::data_kind_of(data.root());
   info.split = data_options.split.name;
   info.side = datasets::side_name(data_options.side);
   ReportOptions report_options;

@@ -1,6 +1,7 @@
 #include "eval/report.h"
 
 #include "datasets/atomic_file.h"
+#include "datasets/provenance.h"
 
 #include <algorithm>
 #include <cctype>
@@ -139,8 +140,8 @@ EvalReport::EvalReport(std::filesystem::path run_dir, RunInfo info, ReportOption
       info_(std::move(info)),
       options_(options),
       accumulator_(options.threads, options.batch_size) {
-  if (info_.data_kind != "synthetic" && info_.data_kind != "umd") {
-    throw std::invalid_argument("EvalReport: data kind must be \"synthetic\" or \"umd\", got \"" + info_.data_kind +
+  if (info_.data_kind != "synthetic" && info_.data_kind != "umd" && info_.data_kind != "umd_format") {
+    throw std::invalid_argument("EvalReport: data kind must be \"synthetic\", \"umd\" or \"umd_format\", got \"" + info_.data_kind +
                                 "\"");
   }
   if (info_.side != "test" && info_.side != "train") {
@@ -201,7 +202,7 @@ nlohmann::json EvalReport::finish(const nlohmann::json& extra) {
 
   std::ostringstream md;
   md << "# Evaluation of " << info_.method << "\n\n"
-     << "Data: " << (info_.data_kind == "umd" ? "real UMD" : "synthetic") << ", " << info_.split << " split, "
+     << "Data: " << datasets::data_kind_words(info_.data_kind) << ", " << info_.split << " split, "
      << info_.side << " side, " << scores.size() << " images."
      << (options_.legacy_umd_averaging ? " Averaging: legacy UMD script (stale scores enter the means)." : "")
      << "\n\n"

@@ -2,7 +2,7 @@
 //
 //   DIR/eval/scores.json    {"format": "affctx-eval-1", "method": "AffContext",
 //                            "variant": {"attention": true, "attribute": true, "mask_loss": "...", ...},
-//                            "data": {"kind": "synthetic" | "umd", "split": "category" | "instance",
+//                            "data": {"kind": "synthetic" | "umd" (recognisably the real dataset) | "umd_format", "split": "category" | "instance",
 //                                     "side": "test" | "train"},
 //                            "images": N, "legacy_umd_averaging": false,
 //                            "fmeasure": {"grasp": x, "cut": x, ..., "wrap_grasp": x, "average": x},
@@ -33,7 +33,7 @@ namespace affctx::eval {
 struct RunInfo {
   std::string method = "AffContext";
   nlohmann::json variant = nlohmann::json::object();  // attention, attribute (booleans), mask_loss, ...
-  std::string data_kind;                               // "synthetic" or "umd"
+  std::string data_kind;  // "synthetic", "umd" (recognisably real: datasets/provenance.h) or "umd_format"
   std::string split;                                   // "category" (the paper's) or "instance"
   std::string side = "test";                           // "test" or "train"
 };

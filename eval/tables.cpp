@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "datasets/provenance.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -210,8 +212,8 @@ EvaluatedRun read_evaluated_run(const std::filesystem::path& run_dir) {
   run.method = require_string(j, "method", where);
   const auto& data = require_key(j, "data", where);
   run.data_kind = require_string(data, "kind", where + " \"data\"");
-  if (run.data_kind != "umd" && run.data_kind != "synthetic") {
-    throw std::runtime_error(where + ": \"data.kind\" must be \"umd\" or \"synthetic\", got \"" + run.data_kind + "\"");
+  if (run.data_kind != "umd" && run.data_kind != "umd_format" && run.data_kind != "synthetic") {
+    throw std::runtime_error(where + ": \"data.kind\" must be \"umd\", \"umd_format\" or \"synthetic\", got \"" + run.data_kind + "\"");
   }
   run.split = require_string(data, "split", where + " \"data\"");
   run.side = require_string(data, "side", where + " \"data\"");
@@ -267,7 +269,7 @@ const std::vector<std::string>& table_keys() {
 
 std::string data_note(const EvaluatedRun& run) {
   std::ostringstream note;
-  note << "computed on " << (run.data_kind == "umd" ? "real UMD" : "synthetic") << " data, " << run.split
+  note << "computed on " << datasets::data_kind_words(run.data_kind) << " data, " << run.split
        << " split, " << run.side << " side, " << run.images << " images"
        << (run.legacy_umd_averaging ? ", legacy UMD-script averaging" : "");
   return note.str();

@@ -57,7 +57,7 @@ TableFormat parse_table_format(const std::string& name);  // "md" | "markdown" |
 const std::vector<std::string>& table_keys();
 
 // The three tables, in the paper's order and column layout, published rows first, then one row per run with a
-// numbered note saying which data (real UMD or synthetic), split and side it was computed on. only: the table
+// numbered note saying which data (real UMD, UMD-format or synthetic), split and side it was computed on. only: the table
 // keys to render (empty: all three); throws std::invalid_argument on an unknown key.
 std::string render_tables(const std::vector<PublishedRow>& published, const std::vector<EvaluatedRun>& runs,
                           TableFormat format, const std::vector<std::string>& only = {});

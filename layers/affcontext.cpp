@@ -121,6 +121,10 @@ void AffContextConfig::validate() const {
     throw std::invalid_argument("model." + field + ": " + why);
   };
   if (mask_loss != "ce" && mask_loss != "kl") fail("mask_loss", "expected 'ce' or 'kl', got '" + mask_loss + "'");
+  if (attention_softmax != "paper" && attention_softmax != "code")
+    fail("attention_softmax", "expected 'paper' or 'code', got '" + attention_softmax + "'");
+  if (mask_outside_box != "background" && mask_outside_box != "ignore")
+    fail("mask_outside_box", "expected 'background' or 'ignore', got '" + mask_outside_box + "'");
   if (attention_alpha != "scalar" && attention_alpha != "per_channel")
     fail("attention_alpha", "expected 'scalar' or 'per_channel', got '" + attention_alpha + "'");
   if (backbone_width <= 0 || backbone_width > 4) fail("backbone_width", "must be in (0, 4]");
@@ -249,6 +253,7 @@ LossTerms AffContext::forward_train(const Tensor& image, float image_scale, cons
   timer.restart(part(&ForwardProfile::mask));
   const Variable mask_features = roi_align(features, fg_rois, ro);
   const int m = c.mask_size();
+  const bool ignore_outside = c.mask_outside_box == "ignore";
   Variable mask_loss;
   for (size_t r = 0; r < masks_.size(); ++r) {
     timer.restart(part(&ForwardProfile::mask));
@@ -256,12 +261,12 @@ LossTerms AffContext::forward_train(const Tensor& image, float image_scale, cons
     timer.restart(part(&ForwardProfile::targets));
     Variable loss;
     if (c.mask_loss == "kl") {
-      const Tensor target = compute_ranked_mask_targets(gt.ranks, fg_rois, fg_objects, m);
+      const Tensor target = compute_ranked_mask_targets(gt.ranks, fg_rois, fg_objects, m, ignore_outside);
       timer.restart(part(&ForwardProfile::losses));
       loss = kl_div(logits, target, 1);
     } else {
       const cv::Mat& target_map = c.multi ? rank_label_map(gt.ranks, static_cast<int>(r) + 1) : gt.label;
-      const std::vector<int> labels = compute_mask_labels(target_map, fg_rois, fg_objects, m);
+      const std::vector<int> labels = compute_mask_labels(target_map, fg_rois, fg_objects, m, ignore_outside);
       timer.restart(part(&ForwardProfile::losses));
       loss = softmax_cross_entropy(logits, labels, -1);
     }

@@ -23,6 +23,8 @@ struct AffContextConfig {
   bool multi = false;             // Multi baseline: the mask branch replicated once per rank
   int multi_ranks = 3;
   std::string attention_alpha = "scalar";  // "scalar" (paper: one learnt alpha, init 0) or "per_channel" (code: init 1)
+  // "paper" (w_ji normalised over the summed positions i) or "code" (the public code's: over j; region_attention.h)
+  std::string attention_softmax = "paper";
 
   // ---- backbone: VGG-16 conv1_1..conv5_3, stride 16 ----
   double backbone_width = 1.0;    // multiplies 64,128,256,512,512
@@ -71,6 +73,8 @@ struct AffContextConfig {
   DeconvSpec deconv1{8, 4, 1};    // roi_size -> attention map (7 -> 30)
   DeconvSpec deconv2{8, 4, 1};    // attention map -> 122
   DeconvSpec deconv3{4, 2, 1};    // 122 -> mask (244)
+  // RoI pixels outside the object's gt box: trained as "background" (ours) or "ignore"d (the public code's -1).
+  std::string mask_outside_box = "background";
   int attention_size() const { return deconv1.output_size(roi_size); }
   int mask_size() const { return deconv3.output_size(deconv2.output_size(attention_size())); }
 

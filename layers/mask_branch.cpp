@@ -25,7 +25,7 @@ MaskBranch::MaskBranch(int c_in, const AffContextConfig& config, Rng& rng) {
   register_module("conv_b1", *conv_b1_);
   register_module("conv_b2", *conv_b2_);
   if (config.attention) {
-    attention_ = std::make_unique<RegionAttention>(c, config.attention_alpha, rng);
+    attention_ = std::make_unique<RegionAttention>(c, config.attention_alpha, rng, config.attention_softmax);
     register_module("attention", *attention_);
   }
   register_module("deconv2", *deconv2_);

@@ -38,11 +38,12 @@ cv::Rect pixel_rect(const Box& b, int height, int width) {
   return cv::Rect(x1, y1, x2 - x1 + 1, y2 - y1 + 1);
 }
 
-// map cropped to `roi`, 0 outside `object`, resized to M x M by nearest neighbour.
-cv::Mat crop_to_mask(const cv::Mat& map, const Box& roi, const Box& object, int mask_size) {
+// map cropped to `roi`, `outside` (0 background, or 255 ignore) outside `object`, resized to M x M by nearest
+// neighbour.
+cv::Mat crop_to_mask(const cv::Mat& map, const Box& roi, const Box& object, int mask_size, uint8_t outside) {
   const cv::Rect roi_rect = pixel_rect(roi, map.rows, map.cols);
   const cv::Rect keep = roi_rect & pixel_rect(object, map.rows, map.cols);
-  cv::Mat crop(roi_rect.size(), CV_8UC1, cv::Scalar(0));
+  cv::Mat crop(roi_rect.size(), CV_8UC1, cv::Scalar(outside));
   if (!keep.empty()) map(keep).copyTo(crop(keep - roi_rect.tl()));
   cv::Mat resized;
   cv::resize(crop, resized, cv::Size(mask_size, mask_size), 0, 0, cv::INTER_NEAREST_EXACT);
@@ -52,14 +53,15 @@ cv::Mat crop_to_mask(const cv::Mat& map, const Box& roi, const Box& object, int 
 }  // namespace
 
 std::vector<int> compute_mask_labels(const cv::Mat& label_map, const std::vector<Box>& rois,
-                                     const std::vector<Box>& object_boxes, int mask_size) {
+                                     const std::vector<Box>& object_boxes, int mask_size, bool ignore_outside_box) {
   const char* op = "compute_mask_labels";
   check_inputs(op, rois, object_boxes, mask_size);
   check_map(op, label_map, "label map");
   const size_t plane = static_cast<size_t>(mask_size) * mask_size;
   std::vector<int> labels(rois.size() * plane);
   for (size_t r = 0; r < rois.size(); ++r) {
-    const cv::Mat mask = crop_to_mask(label_map, rois[r], object_boxes[r], mask_size);
+    const cv::Mat mask =
+        crop_to_mask(label_map, rois[r], object_boxes[r], mask_size, ignore_outside_box ? kIgnore : uint8_t(0));
     int* out = labels.data() + r * plane;
     for (int y = 0; y < mask_size; ++y) {
       const uint8_t* row = mask.ptr<uint8_t>(y);
@@ -80,7 +82,7 @@ std::vector<int> compute_mask_labels(const cv::Mat& label_map, const std::vector
 }
 
 Tensor compute_ranked_mask_targets(const std::vector<cv::Mat>& rank_maps, const std::vector<Box>& rois,
-                                   const std::vector<Box>& object_boxes, int mask_size) {
+                                   const std::vector<Box>& object_boxes, int mask_size, bool ignore_outside_box) {
   const char* op = "compute_ranked_mask_targets";
   check_inputs(op, rois, object_boxes, mask_size);
   if (rank_maps.size() != kNumAffordances)
@@ -96,7 +98,8 @@ Tensor compute_ranked_mask_targets(const std::vector<cv::Mat>& rank_maps, const 
   std::vector<cv::Mat> masks(kNumAffordances);
   for (size_t r = 0; r < rois.size(); ++r) {
     for (int a = 0; a < kNumAffordances; ++a)
-      masks[a] = crop_to_mask(rank_maps[a], rois[r], object_boxes[r], mask_size);
+      masks[a] = crop_to_mask(rank_maps[a], rois[r], object_boxes[r], mask_size,
+                              ignore_outside_box ? kIgnore : uint8_t(0));
     float* out = target.data() + static_cast<int64_t>(r) * kNumChannels * plane;
     for (int64_t p = 0; p < plane; ++p) {
       float weight[kNumAffordances];

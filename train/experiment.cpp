@@ -31,6 +31,7 @@ AffContextConfig read_model(Config& c) {
   m.multi = c.get<bool>(p + "multi", m.multi);
   m.multi_ranks = c.get<int>(p + "multi_ranks", m.multi_ranks, 1, 9);
   m.attention_alpha = c.get<std::string>(p + "attention_alpha", m.attention_alpha, {"scalar", "per_channel"});
+  m.attention_softmax = c.get<std::string>(p + "attention_softmax", m.attention_softmax, {"paper", "code"});
   m.backbone_width = c.get<double>(p + "backbone_width", m.backbone_width, 0.01, 4.0);
   m.input_std = c.get<double>(p + "input_std", m.input_std, 1e-6, 1e6);
   m.norm = c.get<std::string>(p + "norm", m.norm, {"none", "group"});
@@ -65,6 +66,7 @@ AffContextConfig read_model(Config& c) {
   m.deconv1 = read_deconv(c, p + "deconv1", m.deconv1);
   m.deconv2 = read_deconv(c, p + "deconv2", m.deconv2);
   m.deconv3 = read_deconv(c, p + "deconv3", m.deconv3);
+  m.mask_outside_box = c.get<std::string>(p + "mask_outside_box", m.mask_outside_box, {"background", "ignore"});
   m.w_rpn_cls = c.get<double>(p + "w_rpn_cls", m.w_rpn_cls, 0.0, kHuge);
   m.w_rpn_bbox = c.get<double>(p + "w_rpn_bbox", m.w_rpn_bbox, 0.0, kHuge);
   m.rpn_sigma = c.get<double>(p + "rpn_sigma", m.rpn_sigma, 1e-6, kHuge);

@@ -186,6 +186,12 @@ TEST(Tables, RendersPublishedRowsAboveOursWithDataNotes) {
       << fm;
   EXPECT_NE(fm.find("[2] " + umd.string() + ": computed on real UMD data, category split, test side"),
             std::string::npos);
+  // Data in the UMD format that is not recognisably the real dataset (datasets/provenance.h) is called so.
+  const fs::path format_only = fresh_dir("run_umd_format");
+  write_fixture_run(format_only, info_for("umd_format", true, false), false);
+  const std::string md2 = render_tables(published_rows(), {read_evaluated_run(format_only)}, TableFormat::markdown);
+  EXPECT_NE(md2.find("computed on UMD-format data, category split"), std::string::npos) << md2;
+  EXPECT_EQ(md2.find("real UMD data"), std::string::npos) << md2;
   EXPECT_NE(fm.find("| grasp | cut | scoop | contain | pound | support | wrap-grasp | Average |"), std::string::npos);
   // Only the ranked run enters the ranked table; it is that table's note [1].
   EXPECT_NE(ranked.find("| HMP | 0.16 |"), std::string::npos);

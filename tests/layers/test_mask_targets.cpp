@@ -48,6 +48,25 @@ TEST(MaskTargets, PixelsOutsideTheObjectBoxAreBackground) {
   for (int i = 16; i < 32; ++i) EXPECT_EQ(two[i], 0);
 }
 
+TEST(MaskTargets, WithIgnoreOutsideBoxThePixelsOutsideTheObjectBoxAreIgnoredAsInThePublicCode) {
+  const cv::Mat map = make_label_map();
+  const std::vector<int> labels = compute_mask_labels(map, {{8, 2, 15, 9}}, {{4, 2, 11, 9}}, 8, true);
+  ASSERT_EQ(labels.size(), 64u);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) EXPECT_EQ(labels[y * 8 + x], x < 4 ? 3 : -1) << y << "," << x;
+  // Ranked targets: the same pixels get all-zero distributions (soft_cross_entropy skips them).
+  std::vector<cv::Mat> ranks(7);
+  for (cv::Mat& r : ranks) r = cv::Mat(12, 16, CV_8UC1, cv::Scalar(0));
+  ranks[4](cv::Rect(12, 2, 4, 8)).setTo(1);  // the neighbour's affordance 5, outside the object box
+  const Tensor t = compute_ranked_mask_targets(ranks, {{8, 2, 15, 9}}, {{4, 2, 11, 9}}, 8, true);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) {
+      float sum = 0;
+      for (int c = 0; c < 8; ++c) sum += t.data()[(c * 8 + y) * 8 + x];
+      EXPECT_FLOAT_EQ(sum, x < 4 ? 1.0f : 0.0f) << y << "," << x;
+    }
+}
+
 TEST(MaskTargets, RejectsBadMapsAndValues) {
   cv::Mat bad = make_label_map();
   bad.at<uint8_t>(5, 6) = 9;

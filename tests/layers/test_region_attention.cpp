@@ -38,6 +38,40 @@ TEST(RegionAttention, GradcheckPerChannelAlpha) {
   EXPECT_TRUE(r.ok) << r.report;
 }
 
+VariableD attention_code_axis_of(const std::vector<VariableD>& v) {
+  return region_attention<double>(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], /*code_softmax_axis=*/true);
+}
+
+TEST(RegionAttention, GradcheckThePublicCodesSoftmaxAxis) {
+  Rng rng(6);
+  const GradcheckResult r = gradcheck(attention_code_axis_of, attention_inputs({1, 8, 1, 1}, rng));
+  EXPECT_TRUE(r.ok) << r.report;
+}
+
+// With V = identity and alpha = 1, the code's weights sum to 1 over the outputs j: summed over the region's
+// outputs, the attended part gives back the sum of the inputs (and is not a convex combination per output).
+TEST(RegionAttention, ThePublicCodesAxisNormalisesOverTheOutputs) {
+  Rng rng(7);
+  auto inputs = attention_inputs({1}, rng);
+  inputs[5].zero();
+  for (int c = 0; c < 8; ++c) inputs[5][c * 8 + c] = 1.0;
+  inputs[6].zero();
+  inputs[7].fill(1.0);
+  std::vector<VariableD> vars;
+  for (auto& t : inputs) vars.emplace_back(t, false);
+  const TensorD out = attention_code_axis_of(vars).value();
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 8; ++c) {
+      double in_sum = 0, attended_sum = 0;
+      for (int p = 0; p < 12; ++p) {
+        const int64_t idx = (r * 8 + c) * 12 + p;
+        in_sum += inputs[0][idx];
+        attended_sum += out[idx] - inputs[0][idx];
+      }
+      EXPECT_NEAR(attended_sum, in_sum, 1e-12);
+    }
+}
+
 TEST(RegionAttention, ZeroAlphaIsIdentityAndWeightsSumToOne) {
   Rng rng(5);
   auto inputs = attention_inputs({1}, rng);

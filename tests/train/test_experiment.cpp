@@ -196,6 +196,8 @@ TEST(Experiment, SchemaErrorsNameTheKeyTheFileAndTheLine) {
       {"data:\n  split: random\n", "data.split", "not one of", 3},
       {"data:\n  depth_mode: log\n", "data.depth_mode", "not one of", 3},
       {"data:\n  kind: coco\n", "data.kind", "not one of", 3},
+      {"model:\n  mask_outside_box: zero\n", "model.mask_outside_box", "not one of", 3},
+      {"model:\n  attention_softmax: j\n", "model.attention_softmax", "not one of", 3},
       {"eval:\n  side: val\n", "eval.side", "not one of", 3},
       // the schema's own structured checks
       {"model:\n  deconv2: [4, 2]\n", "model.deconv2", "[kernel, stride, pad]", 3},

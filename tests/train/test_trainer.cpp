@@ -159,6 +159,17 @@ TEST(Trainer, FrozenParametersStayAsInitialisedAndAreWarnedAboutWithoutPretraine
   }
 }
 
+TEST(Trainer, ThePublicCodesOptionsTrain) {
+  // mask_outside_box: ignore and attention_softmax: code (the public code's forms) through a short run.
+  SerialOpenMp serial;
+  TempDir dir;
+  const Experiment ex = tiny_experiment(dir / "run", 4, {"model.mask_outside_box=ignore", "model.attention_softmax=code",
+                                                         "solver.decay_mult={detection.fc6.bias: 1}"});
+  const TrainResult r = train_quietly(ex);
+  ASSERT_TRUE(r.finished);
+  for (const auto& [term, value] : r.last_losses) EXPECT_TRUE(std::isfinite(value)) << term;
+}
+
 TEST(Trainer, WritesTheResolvedConfigTheCurveAndTheFinalWeights) {
   SerialOpenMp serial;
   TempDir dir;
