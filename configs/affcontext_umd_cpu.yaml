@@ -36,6 +36,7 @@ model:
   deconv1: [4, 2, 1]            # 7 -> 14 (the attention map)
   deconv2: [4, 2, 1]            # 14 -> 28
   deconv3: [4, 2, 1]            # 28 -> 56 (the mask)
+  mask_deconv: full             # as measured (README); grouped, the public code's form, costs less
   attention: true
   attribute: true
   mask_loss: ce

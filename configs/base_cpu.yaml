@@ -8,7 +8,8 @@
 #           tool is 30-130 px long at 320x240; the paper: 2-32 x 16 = 32-512 px); RPN 128 channels (512); RPN top-N
 #           2000/300 in training, 1000/100 at test (12000/2000, 6000/1000); fc layers 256 wide (4096) with dropout
 #           0.25 (none); mask branch 64 and 32 channels (512, 512), deconvolutions [4, 2, 1] three times: 7 -> 14
-#           (the attention map; the paper: 30) -> 28 -> 56 (the mask; 244); score threshold 0.5 (the demo's 0.9).
+#           (the attention map; the paper: 30) -> 28 -> 56 (the mask; 244), full rather than the code's channel-wise
+#           (mask_deconv); score threshold 0.5 (the demo's 0.9).
 #   solver: lr 0.01 (0.001) with a 200-iteration warm-up and gradient clipping at norm 20; 3 epochs of four samples
 #           per frame (5 of two) with one lr step, after epoch 2 (the paper steps every 2 epochs: after 2 and 4);
 #           conv1 and conv2 train (lr_mult 1; the paper freezes them, for ImageNet weights the CPU configs lack).
@@ -38,6 +39,7 @@ model:
   deconv1: [4, 2, 1]            # 7 -> 14 (the attention map)
   deconv2: [4, 2, 1]            # 14 -> 28
   deconv3: [4, 2, 1]            # 28 -> 56 (the mask)
+  mask_deconv: full             # the CPU configs' measurements were made with full deconvolutions
   score_threshold: 0.5
 solver:
   lr: 0.01

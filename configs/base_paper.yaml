@@ -66,6 +66,8 @@ model:
   deconv1: [8, 4, 1]            # kernel, stride, pad: 7 -> 30 (the attention map)
   deconv2: [8, 4, 1]            # 30 -> 122
   deconv3: [4, 2, 1]            # 122 -> 244 (the mask)
+  mask_deconv: grouped          # the public code's channel-wise upsampling deconvolutions (256 outputs, group 256
+                                # there) | full (every channel to every channel)
   mask_outside_box: background  # RoI pixels outside the gt box: background | ignore (the public code's -1)
   w_rpn_cls: 1
   w_rpn_bbox: 1

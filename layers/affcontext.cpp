@@ -121,6 +121,11 @@ void AffContextConfig::validate() const {
     throw std::invalid_argument("model." + field + ": " + why);
   };
   if (mask_loss != "ce" && mask_loss != "kl") fail("mask_loss", "expected 'ce' or 'kl', got '" + mask_loss + "'");
+  if (mask_deconv != "full" && mask_deconv != "grouped")
+    fail("mask_deconv", "expected 'full' or 'grouped', got '" + mask_deconv + "'");
+  if (mask_deconv == "grouped" && mask_fine_channels > 0 && mask_channels % mask_fine_channels != 0)
+    fail("mask_deconv", "grouped needs mask_channels (" + std::to_string(mask_channels) +
+                            ") divisible by mask_fine_channels (" + std::to_string(mask_fine_channels) + ")");
   if (attention_softmax != "paper" && attention_softmax != "code")
     fail("attention_softmax", "expected 'paper' or 'code', got '" + attention_softmax + "'");
   if (mask_outside_box != "background" && mask_outside_box != "ignore")

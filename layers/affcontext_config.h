@@ -73,6 +73,9 @@ struct AffContextConfig {
   DeconvSpec deconv1{8, 4, 1};    // roi_size -> attention map (7 -> 30)
   DeconvSpec deconv2{8, 4, 1};    // attention map -> 122
   DeconvSpec deconv3{4, 2, 1};    // 122 -> mask (244)
+  // "full" (every input channel to every output) or "grouped" (the public code's: groups = output channels, so a
+  // channel-wise upsampler when the widths agree; needs mask_channels divisible by mask_fine_channels).
+  std::string mask_deconv = "full";
   // RoI pixels outside the object's gt box: trained as "background" (ours) or "ignore"d (the public code's -1).
   std::string mask_outside_box = "background";
   int attention_size() const { return deconv1.output_size(roi_size); }

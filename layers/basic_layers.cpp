@@ -1,5 +1,8 @@
 #include "layers/basic_layers.h"
 
+#include <stdexcept>
+#include <string>
+
 #include "autograd/init.h"
 
 namespace affctx {
@@ -13,9 +16,12 @@ Conv2d::Conv2d(int c_in, int c_out, int kernel, const Conv2dOptions& options, Rn
 }
 
 ConvTranspose2d::ConvTranspose2d(int c_in, int c_out, int kernel, int stride, int pad, Init init_kind, Rng& rng,
-                                 bool with_bias)
-    : opt(ConvTranspose2dOptions::square(stride, pad)) {
-  Tensor w({c_in, c_out, kernel, kernel});
+                                 bool with_bias, int groups)
+    : opt(ConvTranspose2dOptions::square(stride, pad, 0, groups)) {
+  if (groups < 1 || c_in % groups != 0 || c_out % groups != 0)
+    throw std::invalid_argument("ConvTranspose2d: groups " + std::to_string(groups) + " must divide c_in " +
+                                std::to_string(c_in) + " and c_out " + std::to_string(c_out));
+  Tensor w({c_in, c_out / groups, kernel, kernel});
   if (init_kind == Init::kBilinear) {
     init::bilinear_upsampling(w);
   } else {

@@ -22,8 +22,10 @@ class Conv2d : public Module {
 class ConvTranspose2d : public Module {
  public:
   enum class Init { kBilinear, kHe };
-  // weight: [c_in, c_out, kernel, kernel]; kBilinear makes it an upsampler of each channel (FCN/Caffe filler).
-  ConvTranspose2d(int c_in, int c_out, int kernel, int stride, int pad, Init init, Rng& rng, bool bias = true);
+  // weight: [c_in, c_out/groups, kernel, kernel]; kBilinear makes it an upsampler of each channel (FCN/Caffe
+  // filler). groups = c_in = c_out is the public code's channel-wise form (one filter per channel).
+  ConvTranspose2d(int c_in, int c_out, int kernel, int stride, int pad, Init init, Rng& rng, bool bias = true,
+                  int groups = 1);
   Variable forward(const Variable& x) const { return conv_transpose2d(x, weight, bias, opt); }
 
   Variable weight, bias;

@@ -11,13 +11,19 @@ MaskBranch::MaskBranch(int c_in, const AffContextConfig& config, Rng& rng) {
   const DeconvSpec& d1 = config.deconv1;
   const DeconvSpec& d2 = config.deconv2;
   const DeconvSpec& d3 = config.deconv3;
-  deconv1_ = std::make_unique<ConvTranspose2d>(c, c, d1.kernel, d1.stride, d1.pad, Init::kBilinear, rng);
+  // "grouped": the public code's channel-wise upsampling (groups = output channels; one filter per channel when
+  // the widths agree), else full c_in x c_out deconvolutions.
+  const bool grouped = config.mask_deconv == "grouped";
+  deconv1_ = std::make_unique<ConvTranspose2d>(c, c, d1.kernel, d1.stride, d1.pad, Init::kBilinear, rng, true,
+                                               grouped ? c : 1);
   conv_b1_ = std::make_unique<Conv2d>(c, c, 3, same3, rng);
   conv_b2_ = std::make_unique<Conv2d>(c, c, 3, same3, rng);
-  deconv2_ = std::make_unique<ConvTranspose2d>(c, f, d2.kernel, d2.stride, d2.pad, Init::kBilinear, rng);
+  deconv2_ = std::make_unique<ConvTranspose2d>(c, f, d2.kernel, d2.stride, d2.pad, Init::kBilinear, rng, true,
+                                               grouped ? f : 1);
   conv_c1_ = std::make_unique<Conv2d>(f, f, 3, same3, rng);
   conv_c2_ = std::make_unique<Conv2d>(f, f, 3, same3, rng);
-  deconv3_ = std::make_unique<ConvTranspose2d>(f, f, d3.kernel, d3.stride, d3.pad, Init::kBilinear, rng);
+  deconv3_ = std::make_unique<ConvTranspose2d>(f, f, d3.kernel, d3.stride, d3.pad, Init::kBilinear, rng, true,
+                                               grouped ? f : 1);
   classifier_ = std::make_unique<Conv2d>(f, kMaskClasses, 1, Conv2dOptions(), rng);
   register_module("reduce", *reduce_);
   register_module("conv_a", *conv_a_);

@@ -66,6 +66,7 @@ AffContextConfig read_model(Config& c) {
   m.deconv1 = read_deconv(c, p + "deconv1", m.deconv1);
   m.deconv2 = read_deconv(c, p + "deconv2", m.deconv2);
   m.deconv3 = read_deconv(c, p + "deconv3", m.deconv3);
+  m.mask_deconv = c.get<std::string>(p + "mask_deconv", m.mask_deconv, {"full", "grouped"});
   m.mask_outside_box = c.get<std::string>(p + "mask_outside_box", m.mask_outside_box, {"background", "ignore"});
   m.w_rpn_cls = c.get<double>(p + "w_rpn_cls", m.w_rpn_cls, 0.0, kHuge);
   m.w_rpn_bbox = c.get<double>(p + "w_rpn_bbox", m.w_rpn_bbox, 0.0, kHuge);

@@ -160,6 +160,8 @@ const std::vector<DeconvCase>& deconv_cases() {
       {"groups2_stride12", {2, 4, 3, 4}, {4, 1, 3, 2}, {1, 2, 0, 1, 0, 1, 1, 1, 2}, true},
       {"dilation2_outpad_lt_dilation", {2, 2, 4, 3}, {2, 3, 3, 3}, {1, 1, 1, 2, 1, 0, 2, 2, 1}, false},
       {"k1_stride1", {2, 3, 4, 5}, {3, 2, 1, 1}, ConvTranspose2dOptions::square(1, 0), true},
+      // channel-wise (groups = C_in = C_out), the public code's mask upsampling: k4, stride 2, pad 1
+      {"channelwise_k4_stride2_pad1", {2, 4, 3, 3}, {4, 1, 4, 4}, ConvTranspose2dOptions::square(2, 1, 0, 4), true},
   };
   return cases;
 }

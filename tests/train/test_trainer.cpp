@@ -160,14 +160,21 @@ TEST(Trainer, FrozenParametersStayAsInitialisedAndAreWarnedAboutWithoutPretraine
 }
 
 TEST(Trainer, ThePublicCodesOptionsTrain) {
-  // mask_outside_box: ignore and attention_softmax: code (the public code's forms) through a short run.
+  // mask_outside_box: ignore, attention_softmax: code, grouped mask deconvolutions (the public code's forms).
   SerialOpenMp serial;
   TempDir dir;
   const Experiment ex = tiny_experiment(dir / "run", 4, {"model.mask_outside_box=ignore", "model.attention_softmax=code",
+                                                         "model.mask_deconv=grouped",
                                                          "solver.decay_mult={detection.fc6.bias: 1}"});
   const TrainResult r = train_quietly(ex);
   ASSERT_TRUE(r.finished);
   for (const auto& [term, value] : r.last_losses) EXPECT_TRUE(std::isfinite(value)) << term;
+  // The grouped deconvolutions are channel-wise: one 4x4 filter per channel (16 -> 16, 16 -> 8, 8 -> 8).
+  for (const auto& [name, t] : read_weights(r.weights).tensors) {
+    if (name == "mask.deconv1.weight") EXPECT_EQ(t.shape(), (Shape{16, 1, 4, 4}));
+    if (name == "mask.deconv2.weight") EXPECT_EQ(t.shape(), (Shape{16, 1, 4, 4}));
+    if (name == "mask.deconv3.weight") EXPECT_EQ(t.shape(), (Shape{8, 1, 2, 2}));
+  }
 }
 
 TEST(Trainer, WritesTheResolvedConfigTheCurveAndTheFinalWeights) {
