@@ -1,5 +1,7 @@
 # Paper-scale AffContext (Chu, Xu, Tang, Vela) on the UMD part-affordance dataset, novel-category split.
-# Every key is listed with its value; variant files include this one with `base:` and change the switches.
+# Every key is listed with its value: the paper's, the public code's where the paper does not say (each such key
+# says so), and from-scratch settings where ImageNet weights are absent (input_std, He initialisation); variant
+# files include this one with `base:` and change the switches.
 # VGG-16 at width 1 and 600 px is slow on a CPU (seconds per iteration): the *_cpu.yaml twins are the defaults.
 data:
   kind: umd
@@ -26,12 +28,15 @@ model:
   mask_loss: ce                 # ce | kl (ranked)
   multi: false
   multi_ranks: 3
-  attention_alpha: scalar       # scalar (paper, init 0) | per_channel (public code, init 1)
+  attention_alpha: scalar       # scalar (paper, init 0) | per_channel (public code's scale, init 1)
+  attention_softmax: paper      # paper: w_ji normalised over the summed positions i | code: the public code's, over j
   backbone_width: 1.0
   backbone_pools: 4             # VGG-16's 4 max-pools: stride 16
   norm: none                    # none (paper) | group: GroupNorm after each conv of backbone and mask branch
   norm_groups: 8
   input_std: 60                 # from scratch: the input is divided by 60 (1 for ImageNet weights, raw pixels)
+  pretrained: ""                # ImageNet VGG-16 weights (.caffemodel, Keras .h5, converted torchvision, or the
+                                # output of `affctx weights import`) loaded when a training starts; needs input_std: 1
   rpn_channels: 512
   anchor_scales: [2, 4, 8, 16, 32]
   anchor_ratios: [0.5, 1, 2]
@@ -54,13 +59,16 @@ model:
   roi_sampling_ratio: 2
   roi_aligned: false
   fc_dim: 4096
-  dropout: 0.5
+  dropout: 0                    # the paper does not say; the public prototxt has no dropout (py-faster-rcnn's VGG-16: 0.5)
   class_specific_bbox: true
   mask_channels: 512
   mask_fine_channels: 512
   deconv1: [8, 4, 1]            # kernel, stride, pad: 7 -> 30 (the attention map)
   deconv2: [8, 4, 1]            # 30 -> 122
   deconv3: [4, 2, 1]            # 122 -> 244 (the mask)
+  mask_deconv: grouped          # the public code's channel-wise upsampling deconvolutions (256 outputs, group 256
+                                # there) | full (every channel to every channel)
+  mask_outside_box: background  # RoI pixels outside the gt box: background | ignore (the public code's -1)
   w_rpn_cls: 1
   w_rpn_bbox: 1
   rpn_sigma: 3
@@ -85,9 +93,14 @@ solver:
   clip_grad_norm: 0             # 0: off
   ema_decay: 0                  # > 0: weights.h5 is an exponential moving average of the weights (0: last iterate, the paper)
   bias_lr_mult: 2               # Caffe convention of the public code: biases learn twice as fast, no decay
-  lr_mult:                      # by parameter-name prefix; 0 freezes (the public code freezes conv1 and conv2)
-    backbone.conv1: 0
-    backbone.conv2: 0
+  # Name rules (train/name_rules.h): a dotted-name prefix whose components may hold * and ?, the most specific
+  # rule deciding; a rule that matches no parameter is an error. `affctx params --config C` prints what each touches.
+  lr_mult:                      # 0 freezes: the paper and its code freeze conv1 and conv2
+    backbone.conv1_*: 0         # backbone.conv1_1, conv1_2 (weight and bias)
+    backbone.conv2_*: 0         # backbone.conv2_1, conv2_2
+  decay_mult: {}                # over the default (1 weights, 0 biases); the public code's prototxt keeps decay on
+                                # the fc biases: {detection.fc6.bias: 1, detection.fc7.bias: 1, detection.cls.bias: 1,
+                                # detection.bbox.bias: 1}
 seed: 1
 output_dir: ""                  # empty: runs/<config file name>
 checkpoint:

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <sstream>
 
 namespace affctx::train {
 namespace {
@@ -30,6 +31,7 @@ AffContextConfig read_model(Config& c) {
   m.multi = c.get<bool>(p + "multi", m.multi);
   m.multi_ranks = c.get<int>(p + "multi_ranks", m.multi_ranks, 1, 9);
   m.attention_alpha = c.get<std::string>(p + "attention_alpha", m.attention_alpha, {"scalar", "per_channel"});
+  m.attention_softmax = c.get<std::string>(p + "attention_softmax", m.attention_softmax, {"paper", "code"});
   m.backbone_width = c.get<double>(p + "backbone_width", m.backbone_width, 0.01, 4.0);
   m.input_std = c.get<double>(p + "input_std", m.input_std, 1e-6, 1e6);
   m.norm = c.get<std::string>(p + "norm", m.norm, {"none", "group"});
@@ -64,6 +66,8 @@ AffContextConfig read_model(Config& c) {
   m.deconv1 = read_deconv(c, p + "deconv1", m.deconv1);
   m.deconv2 = read_deconv(c, p + "deconv2", m.deconv2);
   m.deconv3 = read_deconv(c, p + "deconv3", m.deconv3);
+  m.mask_deconv = c.get<std::string>(p + "mask_deconv", m.mask_deconv, {"full", "grouped"});
+  m.mask_outside_box = c.get<std::string>(p + "mask_outside_box", m.mask_outside_box, {"background", "ignore"});
   m.w_rpn_cls = c.get<double>(p + "w_rpn_cls", m.w_rpn_cls, 0.0, kHuge);
   m.w_rpn_bbox = c.get<double>(p + "w_rpn_bbox", m.w_rpn_bbox, 0.0, kHuge);
   m.rpn_sigma = c.get<double>(p + "rpn_sigma", m.rpn_sigma, 1e-6, kHuge);
@@ -148,6 +152,11 @@ Experiment read_experiment(Config& c, const std::filesystem::path& config_path) 
   e.scale_jitter_min = static_cast<float>(jitter[0]);
   e.scale_jitter_max = static_cast<float>(jitter[1]);
   e.model = read_model(c);
+  e.pretrained = c.get<std::string>("model.pretrained", "");
+  if (!e.pretrained.empty() && e.model.input_std != 1.0)
+    throw ConfigError(c.origin("model.input_std") + ": model.input_std: must be 1 with model.pretrained (" +
+                      c.origin("model.pretrained") + "): ImageNet VGG-16 weights expect the mean-subtracted input in "
+                      "raw 0..255 units; the from-scratch scaling (60) is for He-initialised networks only");
 
   SolverSpec& s = e.solver;
   s.lr = c.get<double>("solver.lr", s.lr, 0.0, 10.0);
@@ -163,8 +172,13 @@ Experiment read_experiment(Config& c, const std::filesystem::path& config_path) 
   s.warmup_iterations = c.get<int64_t>("solver.warmup_iterations", s.warmup_iterations, 0, 100000000);
   s.clip_grad_norm = c.get<double>("solver.clip_grad_norm", s.clip_grad_norm, 0.0, kHuge);
   s.bias_lr_mult = c.get<double>("solver.bias_lr_mult", s.bias_lr_mult, 0.0, 100.0);
-  for (const std::string& prefix : c.subkeys("solver.lr_mult"))
-    s.lr_mult.emplace_back(prefix, c.get<double>("solver.lr_mult." + prefix, 1.0, 0.0, 100.0));
+  for (const char* map : {"solver.lr_mult", "solver.decay_mult"}) {
+    std::vector<NameRule>& rules = std::string(map) == "solver.lr_mult" ? s.lr_mult : s.decay_mult;
+    for (const std::string& pattern : c.subkeys(map)) {
+      const std::string key = std::string(map) + "." + pattern;
+      rules.push_back({pattern, c.get<double>(key, 1.0, 0.0, 100.0), c.origin(key)});
+    }
+  }
 
   e.seed = static_cast<uint64_t>(c.get<int64_t>("seed", 1, 0, std::numeric_limits<int64_t>::max()));
   const std::string out = c.get<std::string>("output_dir", "");
@@ -186,30 +200,63 @@ Experiment load_experiment(const std::filesystem::path& path, const std::vector<
   return read_experiment(config, path);
 }
 
-std::vector<ParamGroupRule> parameter_rules(const SolverSpec& solver, const std::vector<NamedParameter>& params) {
-  std::vector<ParamGroupRule> rules;
-  for (const auto& [prefix, mult] : solver.lr_mult) rules.push_back({prefix, static_cast<float>(mult), 1.0f});
-  auto group_mult = [&](const std::string& name) {
-    size_t best = 0;
-    float mult = 1.0f;
-    bool found = false;
-    for (const auto& r : rules) {
-      const bool match = name == r.prefix || name.rfind(r.prefix + ".", 0) == 0;
-      if (match && (!found || r.prefix.size() > best)) {
-        best = r.prefix.size();
-        mult = r.lr_mult;
-        found = true;
-      }
-    }
-    return mult;
-  };
-  std::vector<ParamGroupRule> out = rules;
+namespace {
+
+bool is_bias(const std::string& name) {
   const std::string suffix = ".bias";
-  for (const auto& [name, var] : params) {
-    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
-      out.push_back({name, group_mult(name) * static_cast<float>(solver.bias_lr_mult), 0.0f});
+  return name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+}  // namespace
+
+std::vector<ParamGroupRule> parameter_rules(const SolverSpec& solver, const std::vector<NamedParameter>& params) {
+  const std::vector<std::string> names = parameter_names(params);
+  const std::vector<int> lr_rule = decide_rules(solver.lr_mult, names, "solver.lr_mult");
+  const std::vector<int> decay_rule = decide_rules(solver.decay_mult, names, "solver.decay_mult");
+  std::vector<ParamGroupRule> out;
+  out.reserve(names.size());
+  for (size_t i = 0; i < names.size(); ++i) {
+    const bool bias = is_bias(names[i]);
+    double lr = lr_rule[i] >= 0 ? solver.lr_mult[lr_rule[i]].value : 1.0;
+    if (bias) lr *= solver.bias_lr_mult;
+    const double decay = decay_rule[i] >= 0 ? solver.decay_mult[decay_rule[i]].value : (bias ? 0.0 : 1.0);
+    out.push_back({names[i], static_cast<float>(lr), static_cast<float>(decay)});
   }
   return out;
+}
+
+std::vector<std::string> frozen_parameters(const SolverSpec& solver, const std::vector<NamedParameter>& params) {
+  std::vector<std::string> frozen;
+  for (const ParamGroupRule& rule : parameter_rules(solver, params))
+    if (rule.lr_mult == 0.0f) frozen.push_back(rule.prefix);
+  return frozen;
+}
+
+std::string describe_parameter_rules(const SolverSpec& solver, const std::vector<NamedParameter>& params) {
+  (void)parameter_rules(solver, params);  // the same errors as training would give
+  const std::vector<std::string> names = parameter_names(params);
+  std::ostringstream out;
+  for (const char* map : {"solver.lr_mult", "solver.decay_mult"}) {
+    const std::vector<NameRule>& rules = std::string(map) == "solver.lr_mult" ? solver.lr_mult : solver.decay_mult;
+    const auto decided = names_decided_by_each_rule(rules, names, map);
+    for (size_t r = 0; r < rules.size(); ++r) {
+      out << map << "." << rules[r].pattern << " = " << rules[r].value;
+      if (!rules[r].origin.empty()) out << "  (" << rules[r].origin << ")";
+      out << ": " << decided[r].size() << " parameters\n";
+      for (const std::string& name : decided[r]) out << "  " << name << "\n";
+    }
+  }
+  int64_t frozen_elements = 0;
+  size_t frozen_count = 0;
+  const std::vector<ParamGroupRule> groups = parameter_rules(solver, params);
+  for (size_t i = 0; i < groups.size(); ++i) {
+    if (groups[i].lr_mult != 0.0f) continue;
+    ++frozen_count;
+    frozen_elements += params[i].second.value().numel();
+  }
+  out << "frozen: " << frozen_count << " of " << params.size() << " parameters (" << frozen_elements
+      << " elements)\n";
+  return out.str();
 }
 
 std::string config_fingerprint(const Experiment& experiment) {
