@@ -210,7 +210,7 @@ ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm
     return out;
   }
   const train::PredictedObject& object = prediction.objects[static_cast<size_t>(out.object)];
-  out.geometry = object_geometry({box_to_rect(object.box)}, prediction.label, depth_mm, camera, o.geometry);
+  out.geometry = object_geometry({box_pixels(object.box, prediction.label.cols, prediction.label.rows)}, prediction.label, depth_mm, camera, o.geometry);
 
   // Geometry: the task's targets.
   const auto fail_geometry = [&](const std::string& what, const std::string& why) {

@@ -338,13 +338,6 @@ AffordanceMaps AffContext::infer(const Tensor& image, float image_scale, int out
       label[x] = arg;
     }
   }
-  for (Detection& d : maps.detections) {
-    for (int y = std::max(0, static_cast<int>(d.box[1])); y <= std::min(out_h - 1, static_cast<int>(d.box[3])); ++y) {
-      const uint8_t* label = maps.label.ptr<uint8_t>(y);
-      for (int x = std::max(0, static_cast<int>(d.box[0])); x <= std::min(out_w - 1, static_cast<int>(d.box[2])); ++x)
-        if (label[x] > 0) ++d.pixels[label[x] - 1];
-    }
-  }
   return maps;
 }
 

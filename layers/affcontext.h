@@ -39,7 +39,6 @@ struct LossTerms {
 struct Detection {
   Box box{};      // in output-map pixels
   float score = 0;
-  std::array<int, kNumAffordances> pixels{};  // label-map pixels of each affordance inside the box
 };
 
 // What one forward_train() or infer() call spent in each part, filled when the caller passes a profile: wall

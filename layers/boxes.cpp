@@ -12,6 +12,14 @@ namespace {
 const float kMaxLogScale = std::log(1000.0f / 16.0f);
 }  // namespace
 
+cv::Rect box_pixels(const Box& b, int width, int height) {
+  const int x1 = std::max(0, static_cast<int>(std::floor(b[0]))), y1 = std::max(0, static_cast<int>(std::floor(b[1])));
+  const int x2 = std::min(width - 1, static_cast<int>(std::floor(b[2])));
+  const int y2 = std::min(height - 1, static_cast<int>(std::floor(b[3])));
+  if (x2 < x1 || y2 < y1) return {};
+  return {x1, y1, x2 - x1 + 1, y2 - y1 + 1};
+}
+
 float box_iou(const Box& a, const Box& b) {
   const float area_a = box_area(a), area_b = box_area(b);
   if (box_width(a) <= 0 || box_height(a) <= 0 || box_width(b) <= 0 || box_height(b) <= 0) return 0.0f;

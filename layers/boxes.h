@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 namespace affctx {
 
@@ -19,6 +20,10 @@ using BoxDelta = std::array<float, 4>;  // dx, dy, dw, dh
 inline float box_width(const Box& b) { return b[2] - b[0] + 1.0f; }
 inline float box_height(const Box& b) { return b[3] - b[1] + 1.0f; }
 inline float box_area(const Box& b) { return box_width(b) * box_height(b); }
+
+// The pixels a box covers in a width x height image: columns floor(x1)..floor(x2) and rows floor(y1)..floor(y2)
+// (corners inclusive), clipped to the image; empty when the box lies outside it.
+cv::Rect box_pixels(const Box& b, int width, int height);
 
 // IoU of every pair: a [N] x b [M] -> [N, M], entry (i, j) = IoU(a[i], b[j]); 0 where the boxes do not overlap.
 // Degenerate boxes (width or height <= 0) have IoU 0 with everything.

@@ -36,13 +36,10 @@ Predictor Predictor::from_files(const std::filesystem::path& config, const std::
 void count_affordances(const cv::Mat& label, const std::vector<cv::Mat>& probability, PredictedObject& object) {
   object.pixels.fill(0);
   std::array<double, kNumAffordances> sums{};
-  const int x1 = std::max(0, static_cast<int>(std::floor(object.box[0])));
-  const int y1 = std::max(0, static_cast<int>(std::floor(object.box[1])));
-  const int x2 = std::min(label.cols - 1, static_cast<int>(std::ceil(object.box[2])));
-  const int y2 = std::min(label.rows - 1, static_cast<int>(std::ceil(object.box[3])));
-  for (int y = y1; y <= y2; ++y) {
+  const cv::Rect window = box_pixels(object.box, label.cols, label.rows);
+  for (int y = window.y; y < window.y + window.height; ++y) {
     const uint8_t* row = label.ptr<uint8_t>(y);
-    for (int x = x1; x <= x2; ++x) {
+    for (int x = window.x; x < window.x + window.width; ++x) {
       const int id = row[x];
       if (id < 1 || id > kNumAffordances) continue;
       ++object.pixels[id - 1];
