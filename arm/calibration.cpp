@@ -188,7 +188,8 @@ CalibrationResult calibrate_eye_to_hand(const std::vector<CalibrationPair>& pair
     Eigen::Vector3d x_t, y_t;
   };
   CalibrationResult result;
-  auto solve = [&](Unknowns& u, RobustLoss stage_loss) {
+  // The solve's summary, of the start kept and of the robust stage, is the one the result reports.
+  auto solve = [&](Unknowns& u, RobustLoss stage_loss, ceres::Solver::Summary* summary_out) {
     ceres::Problem problem;
     for (const auto& pair : pairs) {
       ceres::LossFunction* loss = nullptr;
@@ -208,28 +209,30 @@ CalibrationResult calibrate_eye_to_hand(const std::vector<CalibrationPair>& pair
     solver_options.logging_type = ceres::SILENT;
     solver_options.function_tolerance = 1e-12;
     solver_options.parameter_tolerance = 1e-12;
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver_options, &problem, &summary);
-    result.iterations += static_cast<int>(summary.iterations.size()) - 1;
-    result.converged = summary.termination_type == ceres::CONVERGENCE;
-    result.solver_report = summary.BriefReport();
-    return summary.final_cost;
+    ceres::Solve(solver_options, &problem, summary_out);
+    result.iterations += static_cast<int>(summary_out->iterations.size()) - 1;
+    return summary_out->final_cost;
   };
 
   // Stage 1, plain least squares, pulls a far start into the basin; stage 2 then discounts the pairs that
   // disagree. A robust loss from a far start would discount every pair and stall.
   Unknowns best;
+  ceres::Solver::Summary best_summary;
   double best_cost = std::numeric_limits<double>::infinity();
   for (const Eigen::Isometry3d& x : camera_starts) {
     Unknowns u{Eigen::Quaterniond(x.linear()), Eigen::Quaterniond(marker_start.linear()), x.translation(),
                marker_start.translation()};
-    const double cost = solve(u, RobustLoss::none);
+    ceres::Solver::Summary summary;
+    const double cost = solve(u, RobustLoss::none, &summary);
     if (cost < best_cost) {
       best_cost = cost;
       best = u;
+      best_summary = summary;
     }
   }
-  if (options.loss != RobustLoss::none) solve(best, options.loss);
+  if (options.loss != RobustLoss::none) solve(best, options.loss, &best_summary);
+  result.converged = best_summary.termination_type == ceres::CONVERGENCE;
+  result.solver_report = best_summary.BriefReport();
   const Eigen::Quaterniond x_q = best.x_q, y_q = best.y_q;
   const Eigen::Vector3d x_t = best.x_t, y_t = best.y_t;
 

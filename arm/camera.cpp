@@ -163,7 +163,6 @@ Eigen::Isometry3d parse_pose(const YAML::Node& node, const std::string& where) {
 
 Camera parse_camera(const YAML::Node& node, const std::string& where) {
   Camera camera;
-  camera.base_from_camera = default_base_from_camera();
   if (!node.IsDefined() || node.IsNull()) return camera;
   check_map(node, where, "", {"width", "height", "fx", "fy", "cx", "cy", "base_from_camera"});
   const int width = node["width"] ? positive_int(node["width"], where, "width") : 640;

@@ -26,12 +26,15 @@ constexpr double kDefaultLookAtX = 0.5;
 constexpr double kDefaultDistance = 0.75;
 constexpr double kDefaultElevationDeg = 50;
 
+// The default pose above (kDefault*).
+Eigen::Isometry3d default_base_from_camera();
+
 // A pinhole camera at width x height with its pose in the base frame. Requires fx, fy > 0 and a positive size;
 // guarantees back_project and project are inverse to each other for points in front of the camera.
 struct Camera {
   datasets::CameraIntrinsics intrinsics;  // Kinect v1 at 640x480 by default
   int width = 640, height = 480;
-  Eigen::Isometry3d base_from_camera = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d base_from_camera = default_base_from_camera();
 
   // The same camera at another image size: focal lengths and centre scale with the image, the centre of the
   // image staying the centre ((cx + 0.5) * s - 0.5, as sim::CameraIntrinsics::resized).
@@ -59,8 +62,6 @@ Eigen::Matrix3d rotation_from_rpy(double roll, double pitch, double yaw);
 Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
                           const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
 
-// The default pose above (kDefault*).
-Eigen::Isometry3d default_base_from_camera();
 
 // A YAML `camera:` section; every key is optional:
 //   width, height              image size (640 x 480)
