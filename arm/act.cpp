@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "datasets/label_overlay.h"
+#include "sim/scene_json.h"
 
 namespace affctx::arm {
 namespace {
@@ -120,22 +121,12 @@ std::vector<int> needed_affordances(Task task) {
 
 std::string affordance_name(int id) { return datasets::affordance_names().at(static_cast<size_t>(id)); }
 
-// JSON keys as detections.json has them ("wrap_grasp").
-std::string affordance_key(int id) {
-  std::string key = affordance_name(id);
-  for (char& c : key)
-    if (c == '-') c = '_';
-  return key;
-}
-
 nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 nlohmann::json pose_json(const Eigen::Isometry3d& pose) {
   const Eigen::Quaterniond q(pose.linear());
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 4; ++r) rows.push_back({pose(r, 0), pose(r, 1), pose(r, 2), pose(r, 3)});
   return {{"position", vec_json(pose.translation())}, {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}},
-          {"matrix", rows}};
+          {"matrix", sim::pose_to_json(pose)}};
 }
 
 }  // namespace
@@ -343,7 +334,7 @@ nlohmann::json outcome_to_json(const ActOutcome& outcome, const train::Predictio
         if (g.height_status == GeometryStatus::kOk) a["height_above_table"] = g.height_centroid;
       }
       if (!g.message.empty()) a["message"] = g.message;
-      affordances[affordance_key(id)] = a;
+      affordances[datasets::affordance_keys()[static_cast<size_t>(id)]] = a;
     }
     j["geometry"] = affordances;
     j["table_plane_found"] = outcome.geometry.table.found;

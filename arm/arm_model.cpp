@@ -1,5 +1,7 @@
 #include "arm/arm_model.h"
 
+#include "arm/rotation.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -65,13 +67,6 @@ std::vector<double> read_numbers(const YAML::Node& node, const std::string& wher
   for (size_t i = 0; i < node.size(); ++i)
     values.push_back(read_number(node[i], where, key + "[" + std::to_string(i) + "]"));
   return values;
-}
-
-// Roll-pitch-yaw about the fixed x, y, z axes: R = Rz(yaw) * Ry(pitch) * Rx(roll).
-Eigen::Matrix3d rotation_from_rpy(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
 }
 
 JointSpec read_joint(const YAML::Node& node, const JointSpec* defaults, const std::string& where,

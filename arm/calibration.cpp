@@ -1,5 +1,7 @@
 #include "arm/calibration.h"
 
+#include "arm/rotation.h"
+
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
@@ -15,19 +17,6 @@ namespace affctx::arm {
 namespace {
 
 constexpr double kDeg = 180.0 / 3.14159265358979323846;
-
-Eigen::Vector3d log_rotation(const Eigen::Matrix3d& r) {
-  const Eigen::AngleAxisd aa(r);
-  return aa.axis() * aa.angle();
-}
-
-// The rotation nearest `m` in the Frobenius norm (the chordal mean when m is a sum of rotations).
-Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m) {
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
-  return svd.matrixU() * d * svd.matrixV().transpose();
-}
 
 // One pair's whitened residual: the marker pose through the arm (A Y) against through the camera (X B).
 struct PairResidual {

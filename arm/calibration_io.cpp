@@ -1,5 +1,8 @@
 #include "arm/calibration_io.h"
 
+#include "arm/rotation.h"
+#include "sim/scene_json.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/SVD>
@@ -66,21 +69,10 @@ Eigen::Isometry3d rigid_transform_from_json(const nlohmann::json& value, const s
     fail(where, "not a rigid transform: the rotation part is not orthonormal (R^T R differs from I by " +
                     std::to_string(orthogonality) + ")");
   if (r.determinant() < 0.0) fail(where, "not a rigid transform: the rotation part is a reflection (det < 0)");
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = svd.matrixU() * svd.matrixV().transpose();
+  t.linear() = nearest_rotation(r);
   t.translation() = m.topRightCorner<3, 1>();
   return t;
-}
-
-nlohmann::json rigid_transform_to_json(const Eigen::Isometry3d& transform) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 4; ++r) {
-    nlohmann::json row = nlohmann::json::array();
-    for (int c = 0; c < 4; ++c) row.push_back(transform.matrix()(r, c));
-    rows.push_back(row);
-  }
-  return rows;
 }
 
 CalibrationInput read_calibration_pairs(const std::filesystem::path& file, const std::optional<ArmModel>& arm_override) {
@@ -150,7 +142,7 @@ CalibrationInput read_calibration_pairs(const std::filesystem::path& file, const
 nlohmann::json calibration_result_to_json(const CalibrationResult& result, const CalibrationOptions& options) {
   auto pose = [](const Eigen::Isometry3d& t) {
     const Eigen::Quaterniond q(t.linear());
-    return nlohmann::json{{"matrix", rigid_transform_to_json(t)},
+    return nlohmann::json{{"matrix", sim::pose_to_json(t)},
                           {"translation", {t.translation().x(), t.translation().y(), t.translation().z()}},
                           {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
   };

@@ -31,7 +31,7 @@ CalibrationInput read_calibration_pairs(const std::filesystem::path& file,
 // orthonormal to 1e-4 and right-handed, the last row (0 0 0 1) to 1e-6; the rotation is then re-orthonormalised so
 // printing rounding does not leak into the solve. `where` names the value in errors.
 Eigen::Isometry3d rigid_transform_from_json(const nlohmann::json& value, const std::string& where);
-nlohmann::json rigid_transform_to_json(const Eigen::Isometry3d& transform);  // four rows of four
+// The other way round: sim::pose_to_json (sim/scene_json.h), four rows of four.
 
 // The result with its options and statistics: {"base_from_camera", "tcp_from_marker" (4x4 row-major, plus
 // translation and quaternion xyzw), "statistics": {translation_mm, rotation_deg: {mean, median, max}, outliers},

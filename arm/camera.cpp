@@ -7,7 +7,6 @@
 #include <set>
 #include <stdexcept>
 
-#include "sim/scene.h"
 #include "sim/scene_json.h"
 
 namespace affctx::arm {
@@ -16,10 +15,8 @@ Camera Camera::resized(int new_width, int new_height) const {
   if (new_width <= 0 || new_height <= 0)
     throw std::invalid_argument("Camera::resized: size " + std::to_string(new_width) + "x" +
                                 std::to_string(new_height) + " is not positive");
-  sim::CameraIntrinsics k{intrinsics.fx, intrinsics.fy, intrinsics.cx, intrinsics.cy, width, height};
-  k = k.resized(new_width, new_height);
   Camera out = *this;
-  out.intrinsics = {k.fx, k.fy, k.cx, k.cy};
+  out.intrinsics = datasets::scale_intrinsics(intrinsics, width, height, new_width, new_height);
   out.width = new_width;
   out.height = new_height;
   return out;
@@ -33,12 +30,6 @@ Eigen::Vector3d Camera::back_project(double u, double v, double z_mm) const {
 std::optional<Eigen::Vector2d> Camera::project(const Eigen::Vector3d& p) const {
   if (!(p.z() > 0)) return std::nullopt;
   return Eigen::Vector2d(intrinsics.fx * p.x() / p.z() + intrinsics.cx, intrinsics.fy * p.y() / p.z() + intrinsics.cy);
-}
-
-Eigen::Matrix3d rotation_from_rpy(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
 }
 
 Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, const Eigen::Vector3d& up) {
@@ -153,8 +144,7 @@ Eigen::Isometry3d parse_pose(const YAML::Node& node, const std::string& where) {
   if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-3 || r.determinant() < 0)
     fail(where, mkey, m, "the upper-left 3x3 is not a rotation (orthonormal, determinant +1, to 1e-3)");
   // Values typed with a few decimals are a rotation only approximately: use the nearest one.
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  pose.linear() = svd.matrixU() * svd.matrixV().transpose();
+  pose.linear() = nearest_rotation(r);
   pose.translation() = matrix.topRightCorner<3, 1>();
   return pose;
 }

@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json_fwd.hpp>
 
+#include "arm/rotation.h"
 #include "datasets/preprocess.h"
 
 namespace YAML {
@@ -52,9 +53,6 @@ struct Camera {
     return project(base_from_camera.inverse() * p_base);
   }
 };
-
-// Rotation from roll, pitch, yaw about the fixed x, y, z axes (URDF's rpy): R = Rz(yaw) Ry(pitch) Rx(roll).
-Eigen::Matrix3d rotation_from_rpy(double roll, double pitch, double yaw);
 
 // The camera at `eye` looking at `target` (base frame), its image's up side towards `up` (its y axis, which points
 // down the image, is as close to -up as the view allows). Throws std::invalid_argument when eye == target or the

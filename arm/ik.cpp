@@ -1,5 +1,7 @@
 #include "arm/ik.h"
 
+#include "arm/rotation.h"
+
 #include <ceres/ceres.h>
 
 #include <cmath>
@@ -19,11 +21,6 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
 }
 
 // Rotation vector of a rotation matrix (axis * angle, angle in [0, pi]).
-Eigen::Vector3d log_rotation(const Eigen::Matrix3d& r) {
-  const Eigen::AngleAxisd aa(r);
-  return aa.axis() * aa.angle();
-}
-
 // Inverse of SO(3)'s right Jacobian at phi: log(R exp([d]x)) = log(R) + Jr^-1(log R) d + O(d^2).
 Eigen::Matrix3d inverse_right_jacobian(const Eigen::Vector3d& phi) {
   const double theta = phi.norm();

@@ -1,5 +1,7 @@
 #include "datasets/preprocess.h"
 
+#include "sim/scene.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -16,8 +18,8 @@ namespace affctx::datasets {
 CameraIntrinsics scale_intrinsics(const CameraIntrinsics& k, int from_w, int from_h, int to_w, int to_h) {
   if (from_w < 1 || from_h < 1 || to_w < 1 || to_h < 1)
     throw std::invalid_argument("scale_intrinsics: image sizes must be at least 1x1");
-  const double sx = static_cast<double>(to_w) / from_w, sy = static_cast<double>(to_h) / from_h;
-  return {k.fx * sx, k.fy * sy, (k.cx + 0.5) * sx - 0.5, (k.cy + 0.5) * sy - 0.5};
+  const sim::CameraIntrinsics resized = sim::CameraIntrinsics{k.fx, k.fy, k.cx, k.cy, from_w, from_h}.resized(to_w, to_h);
+  return {resized.fx, resized.fy, resized.cx, resized.cy};
 }
 
 

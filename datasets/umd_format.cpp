@@ -14,6 +14,17 @@ const std::array<std::string, kNumLabels>& affordance_names() {
   return names;
 }
 
+const std::array<std::string, kNumLabels>& affordance_keys() {
+  static const std::array<std::string, kNumLabels> keys = [] {
+    std::array<std::string, kNumLabels> k = affordance_names();
+    for (std::string& key : k)
+      for (char& c : key)
+        if (c == '-') c = '_';
+    return k;
+  }();
+  return keys;
+}
+
 int affordance_id(const std::string& name) {
   const auto& names = affordance_names();
   for (int id = 0; id < kNumLabels; ++id) {

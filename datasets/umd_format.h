@@ -31,6 +31,8 @@ constexpr int kUmdHeight = 480;
 
 // "background", "grasp", ..., "wrap-grasp", indexed by label id 0..7.
 const std::array<std::string, kNumLabels>& affordance_names();
+// The same as keys for JSON, CSV and tables ("wrap_grasp"), indexed by label id 0..7.
+const std::array<std::string, kNumLabels>& affordance_keys();
 // Label id of an affordance name ("wrap-grasp" -> 7); throws std::invalid_argument for an unknown name.
 int affordance_id(const std::string& name);
 

@@ -89,8 +89,11 @@ const std::array<std::string_view, kNumAffordances>& affordance_names() {
 }
 
 const std::array<std::string_view, kNumAffordances>& affordance_keys() {
-  static const std::array<std::string_view, kNumAffordances> keys = {"grasp", "cut",     "scoop",     "contain",
-                                                                     "pound", "support", "wrap_grasp"};
+  static const std::array<std::string_view, kNumAffordances> keys = [] {
+    std::array<std::string_view, kNumAffordances> k;
+    for (int a = 1; a <= kNumAffordances; ++a) k[a - 1] = datasets::affordance_keys()[a];
+    return k;
+  }();
   return keys;
 }
 

@@ -8,6 +8,7 @@
 
 #include "arm/calibration.h"
 #include "arm/calibration_io.h"
+#include "sim/scene_json.h"
 #include "arm/kinematics.h"
 #include "arm_test_util.h"
 #include "tests/run_affctx.h"
@@ -212,11 +213,11 @@ TEST_F(CalibrationFiles, JointsAndMatricesReadBackToTheSamePairs) {
     if (i % 2) {
       pair["joints"] = std::vector<double>(s.joints[i].data(), s.joints[i].data() + 7);
     } else {
-      pair["base_from_tcp"] = rigid_transform_to_json(s.pairs[i].base_from_tcp);
+      pair["base_from_tcp"] = sim::pose_to_json(s.pairs[i].base_from_tcp);
     }
     // Flat sixteen numbers are accepted too.
     nlohmann::json flat = nlohmann::json::array();
-    for (const auto& row : rigid_transform_to_json(s.pairs[i].camera_from_marker))
+    for (const auto& row : sim::pose_to_json(s.pairs[i].camera_from_marker))
       for (const auto& v : row) flat.push_back(v);
     pair["camera_from_marker"] = flat;
     root["pairs"].push_back(pair);
@@ -289,7 +290,7 @@ TEST_F(CalibrationFiles, TheCommandRecoversTheCameraAndRefusesABadFile) {
   nlohmann::json root;
   for (size_t i = 0; i < s.pairs.size(); ++i)
     root["pairs"].push_back({{"joints", std::vector<double>(s.joints[i].data(), s.joints[i].data() + 7)},
-                             {"camera_from_marker", rigid_transform_to_json(s.pairs[i].camera_from_marker)}});
+                             {"camera_from_marker", sim::pose_to_json(s.pairs[i].camera_from_marker)}});
   const std::filesystem::path pairs = write("pairs.json", root.dump());
   const affctx::testing::Outcome ok =
       affctx::testing::run_affctx("calibrate --pairs " + pairs.string() + " --out " + (dir_ / "result.json").string());
