@@ -10,13 +10,13 @@
 #include <memory>
 #include <sstream>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "apps/command.h"
 #include "arm/act.h"
 #include "arm/driver.h"
 #include "datasets/atomic_file.h"
 #include "datasets/frame_io.h"
+#include "datasets/umd_format.h"
 #include "eval/prediction_io.h"
 #include "train/predictor.h"
 
@@ -41,44 +41,12 @@ Eigen::Vector3d parse_point(const std::string& text, const std::string& option) 
   return p;
 }
 
-std::string beside(const std::string& rgb, const std::string& suffix) {
-  const std::string name = fs::path(rgb).filename().string();
-  for (const char* tail : {"_rgb.jpg", "_rgb.png"}) {
-    const std::string t(tail);
-    if (name.size() > t.size() && name.compare(name.size() - t.size(), t.size(), t) == 0)
-      return (fs::path(rgb).parent_path() / (name.substr(0, name.size() - t.size()) + suffix)).string();
-  }
-  return "";
-}
-
-// A prediction made before (an `affctx infer` folder, or any labeller's output in its format): DIR/detections.json
-// and DIR/label.png, of the frame's size.
-train::Prediction read_inference(const fs::path& dir, const cv::Size& frame) {
-  const fs::path json_path = dir / "detections.json", label_path = dir / "label.png";
-  std::ifstream in(json_path);
-  if (!in) throw std::runtime_error(json_path.string() + ": not found (--inference wants an `affctx infer` folder)");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(json_path.string() + ": " + e.what());
-  }
-  train::Prediction prediction;
-  prediction.objects = eval::objects_from_json(j, json_path.string());
-  prediction.label = cv::imread(label_path.string(), cv::IMREAD_UNCHANGED);
-  if (prediction.label.empty() || prediction.label.type() != CV_8UC1)
-    throw std::runtime_error(label_path.string() + ": missing or not an 8-bit, one-channel label map");
-  if (prediction.label.size() != frame)
-    throw std::runtime_error(label_path.string() + ": the label map is " + std::to_string(prediction.label.cols) + "x" +
-                             std::to_string(prediction.label.rows) + ", the frame " + std::to_string(frame.width) +
-                             "x" + std::to_string(frame.height));
-  return prediction;
-}
-
 void run_act(const ActArgs& args) {
-  const int sources = !args.run.empty() + (!args.weights.empty() || !args.config.empty()) + !args.inference.empty();
-  if (sources != 1 || (args.run.empty() && args.inference.empty() && (args.weights.empty() || args.config.empty())))
+  const train::ModelSource source{args.run, args.config, args.weights};
+  const bool has_model = !args.run.empty() || !args.weights.empty() || !args.config.empty();
+  if (args.inference.empty() != has_model)
     throw std::invalid_argument("act: give one of --run DIR, --weights W.h5 with --config C.yaml, or --inference DIR");
+  if (has_model) source.check("act");
   arm::ActRequest request;
   request.task = arm::parse_task(args.task);
   if (!args.target.empty()) request.target = parse_point(args.target, "--target");
@@ -88,16 +56,21 @@ void run_act(const ActArgs& args) {
   const arm::ActConfig config = args.arm_config.empty() ? arm::ActConfig{} : arm::load_act_config(args.arm_config);
   const std::string config_name = args.arm_config.empty() ? std::string("the built-in arm config") : args.arm_config;
 
-  std::string depth = args.depth.empty() ? beside(args.rgb, "_depth.png") : args.depth;
+  const std::string depth = args.depth.empty() ? datasets::beside_rgb(args.rgb, "_depth.png") : args.depth;
   if (depth.empty())
     throw std::invalid_argument("act: --depth F.png is required (only UMD-named <stem>_rgb.jpg find their depth)");
   const datasets::RgbdImage image = datasets::read_rgbd(args.rgb, depth);
 
   // The camera: the frame's own scene JSON when it has one (the 3D synthetic world), else the arm config's.
   arm::Camera camera = config.camera;
-  std::string scene = args.scene.empty() && !args.no_scene ? beside(args.rgb, "_scene.json") : args.scene;
-  if (!args.scene.empty() && !fs::exists(scene)) throw std::runtime_error(scene + ": no such scene file");
-  if (!scene.empty() && fs::exists(scene)) {
+  std::string scene = args.scene;
+  if (!scene.empty() && !fs::exists(scene)) throw std::runtime_error(scene + ": no such scene file");
+  if (scene.empty() && !args.no_scene) {
+    const std::string beside = datasets::beside_rgb(args.rgb, "_scene.json");
+    if (!beside.empty() && fs::exists(beside)) scene = beside;
+  }
+  const std::string camera_source = scene.empty() ? config_name : scene;
+  if (!scene.empty()) {
     std::ifstream in(scene);
     nlohmann::json j;
     try {
@@ -106,22 +79,20 @@ void run_act(const ActArgs& args) {
       throw std::runtime_error(scene + ": " + e.what());
     }
     camera = arm::camera_from_scene(j, config.act.world_from_base);
-    std::cout << "camera: from " << scene << " (the base placed by act.world_from_base)\n";
-  } else {
-    std::cout << "camera: from " << config_name << "\n";
   }
+  std::cout << "camera: from " << camera_source << (scene.empty() ? "" : " (the base placed by act.world_from_base)")
+            << "\n";
 
   auto t0 = std::chrono::steady_clock::now();
   train::Prediction prediction;
   std::string weights;
   if (!args.inference.empty()) {
-    prediction = read_inference(args.inference, image.bgr.size());
+    prediction = eval::read_prediction(args.inference, image.bgr.size());
     weights = args.inference;
   } else {
     train::PredictorOptions options;
     options.overrides = args.set;
-    const train::Predictor predictor = args.run.empty() ? train::Predictor::from_files(args.config, args.weights, options)
-                                                        : train::Predictor::from_run(args.run, options);
+    const train::Predictor predictor = train::Predictor::from_source(source, "act", options);
     weights = predictor.weights().string();
     t0 = std::chrono::steady_clock::now();  // the frame's time, without loading the model
     prediction = predictor.predict(image.bgr, image.depth, args.rgb);
@@ -147,7 +118,7 @@ void run_act(const ActArgs& args) {
   eval::write_prediction(fs::path(args.out) / "inference", prediction, image.bgr,
                          {args.rgb, depth, weights}, false);
   nlohmann::json summary = arm::outcome_to_json(outcome, prediction, request);
-  summary["camera_source"] = scene.empty() || !fs::exists(scene) ? config_name : scene;
+  summary["camera_source"] = camera_source;
   if (outcome.ok) summary["execution"] = {{"ok", executed.ok}, {"error", executed.error}};
   summary["timing"]["total_s"] = seconds;
   write_file_atomically(fs::path(args.out) / "act.json", summary.dump(1) + "\n");

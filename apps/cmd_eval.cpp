@@ -19,13 +19,10 @@ struct EvalArgs {
 };
 
 void run_eval(const EvalArgs& args) {
-  if (args.run.empty() == (args.weights.empty() || args.config.empty()))
-    throw std::invalid_argument("eval: give either --run DIR, or both --weights W.h5 and --config C.yaml");
   train::PredictorOptions predictor_options;
   predictor_options.overrides = args.set;
-  const train::Predictor predictor = args.run.empty()
-                                         ? train::Predictor::from_files(args.config, args.weights, predictor_options)
-                                         : train::Predictor::from_run(args.run, predictor_options);
+  const train::Predictor predictor =
+      train::Predictor::from_source({args.run, args.config, args.weights}, "eval", predictor_options);
   eval::EvaluationOptions options;
   options.out_dir = !args.out.empty() ? std::filesystem::path(args.out)
                     : !args.run.empty() ? std::filesystem::path(args.run)

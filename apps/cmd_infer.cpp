@@ -8,6 +8,7 @@
 
 #include "apps/command.h"
 #include "datasets/frame_io.h"
+#include "datasets/umd_format.h"
 #include "eval/prediction_io.h"
 #include "train/predictor.h"
 
@@ -27,18 +28,6 @@ struct FrameFiles {
   fs::path rgb, depth, out;  // out: the frame's output folder
 };
 
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
-// UMD's naming: <stem>_rgb.jpg (or .png) beside <stem>_depth.png.
-std::optional<fs::path> depth_beside(const fs::path& rgb) {
-  const std::string name = rgb.filename().string();
-  for (const char* suffix : {"_rgb.jpg", "_rgb.png"})
-    if (ends_with(name, suffix)) return rgb.parent_path() / (name.substr(0, name.size() - 8) + "_depth.png");
-  return std::nullopt;
-}
-
 std::vector<FrameFiles> list_frames(const InferArgs& args) {
   if (args.frames.empty() == args.rgb.empty())
     throw std::invalid_argument("infer: give either --rgb F.jpg (with --depth F.png) or --frames DIR");
@@ -46,11 +35,10 @@ std::vector<FrameFiles> list_frames(const InferArgs& args) {
   if (!args.rgb.empty()) {
     FrameFiles f{args.rgb, args.depth, args.out};
     if (f.depth.empty()) {
-      const auto beside = depth_beside(f.rgb);
-      if (!beside)
+      f.depth = datasets::beside_rgb(args.rgb, "_depth.png");
+      if (f.depth.empty())
         throw std::invalid_argument("infer: --depth F.png is required (the network reads RGB-D); only UMD-named "
                                     "colour images (<stem>_rgb.jpg) find their <stem>_depth.png themselves");
-      f.depth = *beside;
     }
     frames.push_back(f);
     return frames;
@@ -58,11 +46,11 @@ std::vector<FrameFiles> list_frames(const InferArgs& args) {
   if (!fs::is_directory(args.frames)) throw std::invalid_argument("infer: --frames " + args.frames + ": not a folder");
   for (const auto& entry : fs::recursive_directory_iterator(args.frames)) {
     if (!entry.is_regular_file()) continue;
-    const auto depth = depth_beside(entry.path());
-    if (!depth) continue;
-    const std::string name = entry.path().filename().string();
+    const std::string rgb = entry.path().string();
+    const std::string stem = datasets::beside_rgb(rgb, "");
+    if (stem.empty()) continue;
     const fs::path relative = fs::relative(entry.path().parent_path(), args.frames);
-    frames.push_back({entry.path(), *depth, fs::path(args.out) / relative / name.substr(0, name.size() - 8)});
+    frames.push_back({rgb, stem + "_depth.png", fs::path(args.out) / relative / fs::path(stem).filename()});
   }
   std::sort(frames.begin(), frames.end(), [](const FrameFiles& a, const FrameFiles& b) { return a.rgb < b.rgb; });
   if (frames.empty())
@@ -71,14 +59,13 @@ std::vector<FrameFiles> list_frames(const InferArgs& args) {
 }
 
 void run_infer(const InferArgs& args) {
-  if (args.run.empty() == (args.weights.empty() || args.config.empty()))
-    throw std::invalid_argument("infer: give either --run DIR, or both --weights W.h5 and --config C.yaml");
+  const train::ModelSource source{args.run, args.config, args.weights};
+  source.check("infer");
   const std::vector<FrameFiles> frames = list_frames(args);
   train::PredictorOptions options;
   options.overrides = args.set;
   if (args.zoom >= 0) options.zoom = args.zoom;
-  const train::Predictor predictor = args.run.empty() ? train::Predictor::from_files(args.config, args.weights, options)
-                                                      : train::Predictor::from_run(args.run, options);
+  const train::Predictor predictor = train::Predictor::from_source(source, "infer", options);
   std::cout << "affctx infer: " << predictor.experiment().model.variant_name() << " (" << predictor.weights().string()
             << "), " << frames.size() << " frame(s)\n";
   double seconds = 0;

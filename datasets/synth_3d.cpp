@@ -36,9 +36,6 @@ RawFrame render_scene_frame(const sim::Scene& scene, int frame, int frames, uint
   return raw;
 }
 
-std::string scene_json_path(const FramePaths& paths) {
-  const std::string suffix = "_rgb.jpg";
-  return paths.rgb.substr(0, paths.rgb.size() - suffix.size()) + "_scene.json";
-}
+std::string scene_json_path(const FramePaths& paths) { return beside_rgb(paths.rgb, "_scene.json"); }
 
 }  // namespace affctx::datasets

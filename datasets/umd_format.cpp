@@ -127,6 +127,13 @@ FramePaths frame_paths(const std::string& root, const std::string& tool, int fra
   return {base + "_rgb.jpg", base + "_depth.png", base + "_label.mat", base + "_label_rank.mat"};
 }
 
+std::string beside_rgb(const std::string& rgb_path, const std::string& suffix) {
+  for (const std::string tail : {"_rgb.jpg", "_rgb.png"})
+    if (rgb_path.size() > tail.size() && rgb_path.compare(rgb_path.size() - tail.size(), tail.size(), tail) == 0)
+      return rgb_path.substr(0, rgb_path.size() - tail.size()) + suffix;
+  return "";
+}
+
 std::string resolve_dataset_root(const std::string& dir) {
   namespace fs = std::filesystem;
   if (fs::is_directory(fs::path(dir) / kToolsDir)) return dir;

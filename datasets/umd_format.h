@@ -79,6 +79,10 @@ struct FramePaths {
 std::string frame_stem(const std::string& tool, int frame);
 FramePaths frame_paths(const std::string& root, const std::string& tool, int frame);
 
+// The file beside a UMD-named colour image: "<stem>_rgb.jpg" (or .png) with `suffix` ("_depth.png",
+// "_scene.json") -> "<stem><suffix>" in the same folder; empty when the name does not end in _rgb.jpg / _rgb.png.
+std::string beside_rgb(const std::string& rgb_path, const std::string& suffix);
+
 // File names at the dataset root.
 constexpr const char* kInstanceSplitFile = "category_split.txt";  // novel-instance split (despite its name)
 constexpr const char* kNovelSplitFile = "novel_split.txt";        // novel-category split

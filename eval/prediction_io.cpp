@@ -1,10 +1,12 @@
 #include "eval/prediction_io.h"
 
 #include <cmath>
+#include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "datasets/atomic_file.h"
@@ -65,6 +67,28 @@ std::vector<train::PredictedObject> objects_from_json(const nlohmann::json& j, c
     throw std::runtime_error(what + ": " + e.what());
   }
   return objects;
+}
+
+train::Prediction read_prediction(const std::filesystem::path& dir, const cv::Size& frame) {
+  const std::filesystem::path json_path = dir / "detections.json", label_path = dir / "label.png";
+  std::ifstream in(json_path);
+  if (!in) throw std::runtime_error(json_path.string() + ": not found (--inference wants an `affctx infer` folder)");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(json_path.string() + ": " + e.what());
+  }
+  train::Prediction prediction;
+  prediction.objects = objects_from_json(j, json_path.string());
+  prediction.label = cv::imread(label_path.string(), cv::IMREAD_UNCHANGED);
+  if (prediction.label.empty() || prediction.label.type() != CV_8UC1)
+    throw std::runtime_error(label_path.string() + ": missing or not an 8-bit, one-channel label map");
+  if (prediction.label.size() != frame)
+    throw std::runtime_error(label_path.string() + ": the label map is " + std::to_string(prediction.label.cols) + "x" +
+                             std::to_string(prediction.label.rows) + ", the frame " + std::to_string(frame.width) +
+                             "x" + std::to_string(frame.height));
+  return prediction;
 }
 
 cv::Mat render_prediction(const cv::Mat& bgr, const train::Prediction& prediction) {

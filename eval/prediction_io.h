@@ -29,6 +29,10 @@ nlohmann::json prediction_to_json(const train::Prediction& prediction, const Pre
 // std::runtime_error naming `what` on another format or a missing key.
 std::vector<train::PredictedObject> objects_from_json(const nlohmann::json& j, const std::string& what);
 
+// A prediction written before (write_prediction, or any labeller's output in its format): DIR/detections.json and
+// DIR/label.png, which must be frame_size; no probability maps. Throws std::runtime_error naming the file.
+train::Prediction read_prediction(const std::filesystem::path& dir, const cv::Size& frame_size);
+
 // The overlay: labels blended in the paper's colours, each box drawn with its rank and objectness.
 cv::Mat render_prediction(const cv::Mat& bgr, const train::Prediction& prediction);
 

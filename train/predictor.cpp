@@ -33,6 +33,17 @@ Predictor Predictor::from_files(const std::filesystem::path& config, const std::
   return Predictor(std::move(trained), std::move(options));
 }
 
+void ModelSource::check(const std::string& command) const {
+  if (run.empty() == (weights.empty() || config.empty()) || (!run.empty() && !(weights.empty() && config.empty())))
+    throw std::invalid_argument(command + ": give either --run DIR, or both --weights W.h5 and --config C.yaml");
+}
+
+Predictor Predictor::from_source(const ModelSource& source, const std::string& command, PredictorOptions options) {
+  source.check(command);
+  return source.run.empty() ? from_files(source.config, source.weights, std::move(options))
+                            : from_run(source.run, std::move(options));
+}
+
 void count_affordances(const cv::Mat& label, const std::vector<cv::Mat>& probability, PredictedObject& object) {
   object.pixels.fill(0);
   std::array<double, kNumAffordances> sums{};

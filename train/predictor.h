@@ -36,6 +36,14 @@ struct Prediction {
   double seconds = 0;                    // preprocessing and inference
 };
 
+// Where a command's model comes from: --run DIR, or --weights W.h5 with --config C.yaml.
+struct ModelSource {
+  std::string run, config, weights;
+  // Throws std::invalid_argument "<command>: give either --run DIR, or both --weights W.h5 and --config C.yaml"
+  // unless exactly one of the two forms is given.
+  void check(const std::string& command) const;
+};
+
 struct PredictorOptions {
   std::optional<float> zoom;  // the second pass's zoom; unset: the config's eval.zoom
   std::vector<std::string> overrides;  // --set KEY=VALUE applied to the config
@@ -48,6 +56,8 @@ class Predictor {
   static Predictor from_run(const std::filesystem::path& run_dir, PredictorOptions options = {});
   static Predictor from_files(const std::filesystem::path& config, const std::filesystem::path& weights,
                               PredictorOptions options = {});
+  // Either of the two, as the source says (checked first).
+  static Predictor from_source(const ModelSource& source, const std::string& command, PredictorOptions options = {});
 
   // bgr: CV_8UC3; depth: CV_16U millimetres (0 missing) or CV_32F (0 or NaN missing), the same size, registered to
   // the colour image. Frames of another size than the config's data.frame_size are fine (table mode scales the
