@@ -476,6 +476,14 @@ std::array<float, 7> attributes_present(const cv::Mat& label) {
   return attributes;
 }
 
+NetworkInput network_input(const cv::Mat& input, const PreprocessOptions& options) {
+  NetworkInput out;
+  out.scale = resize_scale(input.cols, input.rows, options);
+  out.size = scaled_size(input.cols, input.rows, out.scale);
+  out.image = image_to_tensor(resize_image(input, out.size));
+  return out;
+}
+
 Tensor image_to_tensor(const cv::Mat& image) {
   if (image.type() != CV_32FC3) throw std::invalid_argument("image_to_tensor: image must be CV_32FC3");
   const int h = image.rows, w = image.cols;

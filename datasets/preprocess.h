@@ -120,6 +120,15 @@ std::array<float, 7> attributes_present(const cv::Mat& label);
 
 // CV_32FC3 HxW -> [3, H, W] tensor, channel c of the tensor = channel c of the image.
 Tensor image_to_tensor(const cv::Mat& image);
+
+// A preprocessed image (make_rgbd_input, or a window of one) as the network takes it: resized by resize_scale to the
+// configured size, as a [3, H, W] tensor. `scale` is the factor applied, `size` the resized image's.
+struct NetworkInput {
+  Tensor image;
+  float scale = 1;
+  cv::Size size;
+};
+NetworkInput network_input(const cv::Mat& input, const PreprocessOptions& options);
 // [3, H, W] -> CV_32FC3 HxW (the inverse).
 cv::Mat tensor_to_image(const Tensor& tensor);
 

@@ -60,16 +60,20 @@ UmdSample UmdDataset::preprocess_frame(size_t i, bool zoom) const {
   if (!table_found)
     std::cerr << "affctx: warning: " << paths.depth << ": no support plane found in the depth (too few valid "
               << "pixels, or none on a plane facing the camera); its depth channel is 0\n";
-  const cv::Rect window = zoom_window(tight_box(raw.label), raw.bgr.cols, raw.bgr.rows, zoom ? options_.object_zoom : 0.f);
+  const Box frame_box = tight_box(raw.label);
+  const cv::Rect window = zoom_window(frame_box, raw.bgr.cols, raw.bgr.rows, zoom ? options_.object_zoom : 0.f);
   const cv::Mat label = raw.label(window);
   sample.original_width = window.width;
   sample.original_height = window.height;
-  const Box original_box = tight_box(label);
+  // The window holds the whole box (zoom_window), so the box in the window is the frame's, shifted.
+  const Box original_box = {frame_box[0] - window.x, frame_box[1] - window.y, frame_box[2] - window.x,
+                            frame_box[3] - window.y};
   sample.attributes = attributes_present(label);
 
-  sample.scale = resize_scale(window.width, window.height, options_.preprocess);
-  const cv::Size size = scaled_size(window.width, window.height, sample.scale);
-  sample.image = image_to_tensor(resize_image(input(window), size));
+  NetworkInput network = network_input(input(window), options_.preprocess);
+  sample.scale = network.scale;
+  sample.image = std::move(network.image);
+  const cv::Size size = network.size;
   sample.label = resize_labels(label, size);
   for (const cv::Mat& rank : raw.ranks) sample.ranks.push_back(resize_labels(rank(window), size));
   // The box comes from the full-resolution label, scaled: exact, where the nearest-neighbour map is not.

@@ -79,10 +79,9 @@ Prediction Predictor::predict(const cv::Mat& bgr, const cv::Mat& depth, const st
                                                        ex.data.expected_height, bgr.cols, bgr.rows);
   Prediction out;
   const cv::Mat input = datasets::make_rgbd_input(bgr, depth, preprocess, &out.support_plane_found);
-  const float scale = datasets::resize_scale(input.cols, input.rows, preprocess);
-  const cv::Size size = datasets::scaled_size(input.cols, input.rows, scale);
-  const Tensor image = datasets::image_to_tensor(datasets::resize_image(input, size));
-  AffordanceMaps maps = trained_.model->infer(image.reshape({1, 3, size.height, size.width}), scale, bgr.rows, bgr.cols);
+  const datasets::NetworkInput network = datasets::network_input(input, preprocess);
+  AffordanceMaps maps = trained_.model->infer(network.image.reshape({1, 3, network.size.height, network.size.width}),
+                                              network.scale, bgr.rows, bgr.cols);
   const size_t first_pass = maps.detections.size();
   if (zoom_ > 1.f && !maps.detections.empty()) {
     cv::Rect window;

@@ -15,11 +15,16 @@ AffordanceMaps zoom_pass(const AffContext& model, const cv::Mat& input, const da
   const cv::Rect window = datasets::zoom_window(top->box, input.cols, input.rows, zoom);
   if (window_out) *window_out = window;
 
-  const float scale = datasets::resize_scale(window.width, window.height, preprocess);
-  const cv::Size size = datasets::scaled_size(window.width, window.height, scale);
-  const Tensor image = datasets::image_to_tensor(datasets::resize_image(input(window), size));
-  AffordanceMaps second = model.infer(image.reshape({1, 3, size.height, size.width}), scale, window.height,
-                                      window.width);
+  if (window == cv::Rect(0, 0, input.cols, input.rows)) {
+    // A box too large to zoom onto: the second pass would see the first pass's input at its scale and give its
+    // maps and boxes again. Only the boxes are added, as the second pass's.
+    const std::vector<Detection> again = first.detections;
+    first.detections.insert(first.detections.end(), again.begin(), again.end());
+    return first;
+  }
+  const datasets::NetworkInput network = datasets::network_input(input(window), preprocess);
+  AffordanceMaps second = model.infer(network.image.reshape({1, 3, network.size.height, network.size.width}),
+                                      network.scale, window.height, window.width);
 
   // cv::Mat copies share pixels: write into fresh ones, so the caller's maps stay as they were.
   first.label = first.label.clone();

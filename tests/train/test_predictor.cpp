@@ -45,11 +45,9 @@ TEST(Predictor, EqualsTheNetworkOnThePreprocessedFrame) {
 
   const datasets::PreprocessOptions& pre = predictor.experiment().data.preprocess;
   const cv::Mat input = datasets::make_rgbd_input(raw.bgr, raw.depth, pre);
-  const float scale = datasets::resize_scale(input.cols, input.rows, pre);
-  const cv::Size size = datasets::scaled_size(input.cols, input.rows, scale);
-  const Tensor image = datasets::image_to_tensor(datasets::resize_image(input, size));
-  const AffordanceMaps maps =
-      predictor.model().infer(image.reshape({1, 3, size.height, size.width}), scale, raw.bgr.rows, raw.bgr.cols);
+  const datasets::NetworkInput network = datasets::network_input(input, pre);
+  const AffordanceMaps maps = predictor.model().infer(
+      network.image.reshape({1, 3, network.size.height, network.size.width}), network.scale, raw.bgr.rows, raw.bgr.cols);
 
   ASSERT_EQ(prediction.label.size(), raw.bgr.size());
   EXPECT_EQ(cv::countNonZero(prediction.label != maps.label), 0);
