@@ -169,7 +169,7 @@ ActConfig load_act_config(const std::filesystem::path& file) {
 }
 
 ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm, const Camera& camera_in,
-                    const ActRequest& request, const ActConfig& config) {
+                    const ActRequest& request, const ActConfig& config, std::map<int, ObjectGeometry>* geometry_cache) {
   if (prediction.label.empty() || prediction.label.size() != depth_mm.size())
     throw std::invalid_argument("act: the label map and the depth must be of one size");
   if (task_needs_target(request.task) && !request.target)
@@ -201,7 +201,13 @@ ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm
     return out;
   }
   const train::PredictedObject& object = prediction.objects[static_cast<size_t>(out.object)];
-  out.geometry = object_geometry({box_pixels(object.box, prediction.label.cols, prediction.label.rows)}, prediction.label, depth_mm, camera, o.geometry);
+  if (geometry_cache && geometry_cache->count(out.object)) {
+    out.geometry = geometry_cache->at(out.object);
+  } else {
+    out.geometry = object_geometry({box_pixels(object.box, prediction.label.cols, prediction.label.rows)},
+                                   prediction.label, depth_mm, camera, o.geometry);
+    if (geometry_cache) geometry_cache->emplace(out.object, out.geometry);
+  }
 
   // Geometry: the task's targets.
   const auto fail_geometry = [&](const std::string& what, const std::string& why) {

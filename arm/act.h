@@ -9,6 +9,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -85,9 +86,11 @@ struct ActOutcome {
 
 // Perception and geometry: the detection, its geometry, the target and the primitive (stage "perception" or
 // "geometry" when it stops; else ok with stage "geometry" done and no path yet). The prediction's label map and the
-// depth the camera gave (CV_16U mm) must be of one size; the camera is resized to it when it differs.
+// depth the camera gave (CV_16U mm) must be of one size; the camera is resized to it when it differs. Several tasks
+// on one frame can share `geometry_cache` (by detection index): a detection's geometry is computed once.
 ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm, const Camera& camera,
-                    const ActRequest& request, const ActConfig& config);
+                    const ActRequest& request, const ActConfig& config,
+                    std::map<int, ObjectGeometry>* geometry_cache = nullptr);
 // Plans a perceived outcome's primitive from q_start (where the arm is): stage "plan" when it fails, "done" else.
 void plan(ActOutcome& outcome, const ActConfig& config, const Eigen::VectorXd& q_start);
 

@@ -111,6 +111,7 @@ TargetCheckReport check_targets(const train::Predictor& predictor, const ActConf
     const std::vector<TruePart> parts = true_parts(scene, config.act.world_from_base);
     const datasets::RawFrame raw = datasets::read_raw_frame(paths, data_options.expected_width, data_options.expected_height);
     const train::Prediction prediction = predictor.predict(raw.bgr, raw.depth, paths.rgb);
+    std::map<int, ObjectGeometry> geometry;  // the frame's detections' geometry, shared by the three tasks
     for (const char* task : kTasks) {
       std::vector<const TruePart*> matching;
       for (const TruePart& part : parts)
@@ -120,7 +121,7 @@ TargetCheckReport check_targets(const train::Predictor& predictor, const ActConf
       ++stats.frames;
       ActRequest request;
       request.task = parse_task(task);
-      const ActOutcome outcome = perceive(prediction, raw.depth, camera, request, config);
+      const ActOutcome outcome = perceive(prediction, raw.depth, camera, request, config, &geometry);
       if (!outcome.ok) {
         ++stats.failures[failure_key(outcome)];
         continue;
