@@ -4,6 +4,7 @@
 // model.pretrained: W.h5 loads it). Prints the import report and writes it beside W.h5 (W.import.txt).
 #include <iostream>
 #include <memory>
+#include <set>
 
 #include "apps/command.h"
 #include "datasets/atomic_file.h"
@@ -42,9 +43,10 @@ Registration import_command("weights import",
     const train::ImportReport report =
         train::import_pretrained(args->from, ex.model, params, train::parse_pretrained_format(args->format));
     train::WeightsFile out;
+    const std::vector<std::string> filled_names = report.filled_names();
+    const std::set<std::string> filled(filled_names.begin(), filled_names.end());
     for (const auto& [name, param] : params)
-      for (const std::string& filled : report.filled_names())
-        if (filled == name) out.tensors.emplace_back(name, param.value());
+      if (filled.count(name)) out.tensors.emplace_back(name, param.value());
     out.attributes["imported_from"] = args->from + " (" + train::pretrained_format_name(report.format) + ")";
     out.attributes["import_report"] = report.text();
     out.attributes["config"] = ex.resolved_yaml;

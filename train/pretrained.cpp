@@ -40,12 +40,6 @@ const Variable* find_param(const std::vector<NamedParameter>& params, const std:
   return nullptr;
 }
 
-void copy_into(const Variable& param, const Tensor& value) {
-  Variable handle = param;  // shares the network's storage
-  Tensor& target = handle.mutable_value();
-  std::copy(value.data(), value.data() + value.numel(), target.data());
-}
-
 // An affctx weights file (what `affctx weights import --out` writes): our own names, copied by name.
 ImportReport import_affctx(const std::filesystem::path& file, const std::vector<NamedParameter>& params) {
   const WeightsFile weights = read_weights(file);
@@ -54,6 +48,7 @@ ImportReport import_affctx(const std::filesystem::path& file, const std::vector<
   report.format = PretrainedFormat::kAffctx;
   std::set<std::string> taken;
   std::vector<std::string> problems;
+  std::vector<std::pair<const Variable*, const Tensor*>> copies;  // only once every check passed
   for (const auto& [name, tensor] : weights.tensors) {
     const Variable* param = find_param(params, name);
     if (!param) {
@@ -65,13 +60,14 @@ ImportReport import_affctx(const std::filesystem::path& file, const std::vector<
                          " in the file");
       continue;
     }
-    copy_into(*param, tensor);
+    copies.emplace_back(param, &tensor);
     report.filled.emplace_back(name, name);
     taken.insert(name);
   }
   if (!problems.empty())
     throw PretrainedError(file.string() + ": the imported weights do not fit this network (was it imported for "
                           "another config?): " + join(problems, "; "));
+  for (const auto& [param, tensor] : copies) copy_into_parameter(*param, *tensor);
   for (const auto& [name, var] : params)
     if (!taken.count(name)) report.kept.emplace_back(name, "not in the file");
   const auto source = weights.attributes.find("imported_from");
@@ -197,7 +193,7 @@ ImportReport import_pretrained(const std::filesystem::path& file, const AffConte
     refusals.push_back(m.str());
   }
   if (!refusals.empty()) throw PretrainedError(file.string() + ": cannot import into this network: " + join(refusals, "; "));
-  for (const auto& [param, value] : copies) copy_into(*param, *value);
+  for (const auto& [param, value] : copies) copy_into_parameter(*param, *value);
 
   for (const auto& [name, var] : params)
     if (!filled.count(name) && !std::any_of(report.kept.begin(), report.kept.end(),

@@ -9,6 +9,7 @@
 
 #include "datasets/hdf5_lock.h"
 #include "train/vgg16_file.h"
+#include "train/weights_io.h"
 
 namespace affctx::train {
 namespace {
@@ -45,15 +46,6 @@ std::vector<std::string> read_string_list(const H5::Attribute& attribute) {
     }
   }
   return out;
-}
-
-Tensor read_float_dataset(const H5::DataSet& dataset) {
-  const H5::DataSpace space = dataset.getSpace();
-  std::vector<hsize_t> dims(space.getSimpleExtentNdims());
-  space.getSimpleExtentDims(dims.data());
-  Tensor t(Shape(dims.begin(), dims.end()));
-  if (t.numel() > 0) dataset.read(t.data(), H5::PredType::NATIVE_FLOAT);
-  return t;
 }
 
 // Keras conv kernel (kh, kw, in, out) -> (out, in, kh, kw). Both are cross-correlations: no flip.
@@ -131,7 +123,7 @@ Vgg16File read_keras_vgg16(const std::filesystem::path& path) {
       for (const std::string& weight : read_string_list(group.openAttribute("weight_names"))) {
         const std::string name = layer + "/" + weight;
         out.tensors.push_back(name);
-        Tensor t = read_float_dataset(group.openDataSet(weight));
+        Tensor t = read_dataset(path, group.getId(), weight);
         (t.dim() == 1 ? r.bias : r.kernel) = t;
         r.names.push_back(name);
       }

@@ -75,24 +75,6 @@ void write_string_attribute(const std::filesystem::path& path, hid_t location, c
     fail(path, "cannot write attribute '" + key + "'");
 }
 
-Tensor read_dataset(const std::filesystem::path& path, hid_t location, const std::string& name) {
-  H5Handle dataset(H5Dopen2(location, name.c_str(), H5P_DEFAULT), H5Dclose);
-  if (!dataset.ok()) fail(path, "cannot open dataset '" + name + "'");
-  H5Handle space(H5Dget_space(dataset.get()), H5Sclose);
-  const int rank = H5Sget_simple_extent_ndims(space.get());
-  if (rank < 0) fail(path, "cannot read the shape of '" + name + "'");
-  std::vector<hsize_t> dims(static_cast<size_t>(rank));
-  if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
-  H5Handle type(H5Dget_type(dataset.get()), H5Tclose);
-  if (H5Tget_class(type.get()) != H5T_FLOAT && H5Tget_class(type.get()) != H5T_INTEGER)
-    fail(path, "dataset '" + name + "' is not numeric");
-  Tensor tensor(Shape(dims.begin(), dims.end()));
-  // HDF5 converts float64 (h5py's default) and integers to float32 on read.
-  if (tensor.numel() > 0 &&
-      H5Dread(dataset.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, tensor.data()) < 0)
-    fail(path, "cannot read dataset '" + name + "' (truncated or corrupt file?)");
-  return tensor;
-}
 
 std::string read_string_attribute(const std::filesystem::path& path, hid_t attribute, const std::string& key) {
   H5Handle type(H5Aget_type(attribute), H5Tclose);
@@ -140,6 +122,25 @@ NamedTensors read_group(const std::filesystem::path& path, hid_t location) {
 }
 
 }  // namespace
+
+Tensor read_dataset(const std::filesystem::path& path, hid_t location, const std::string& name) {
+  H5Handle dataset(H5Dopen2(location, name.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!dataset.ok()) fail(path, "cannot open dataset '" + name + "'");
+  H5Handle space(H5Dget_space(dataset.get()), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0) fail(path, "cannot read the shape of '" + name + "'");
+  std::vector<hsize_t> dims(static_cast<size_t>(rank));
+  if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  H5Handle type(H5Dget_type(dataset.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_FLOAT && H5Tget_class(type.get()) != H5T_INTEGER)
+    fail(path, "dataset '" + name + "' is not numeric");
+  Tensor tensor(Shape(dims.begin(), dims.end()));
+  // HDF5 converts float64 (h5py's default) and integers to float32 on read.
+  if (tensor.numel() > 0 &&
+      H5Dread(dataset.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, tensor.data()) < 0)
+    fail(path, "cannot read dataset '" + name + "' (truncated or corrupt file?)");
+  return tensor;
+}
 
 void save_weights(const std::filesystem::path& path, const WeightsFile& contents) {
   silence_hdf5_errors();
@@ -222,10 +223,14 @@ void copy_into_parameters(const NamedTensors& tensors, const std::vector<NamedPa
   for (const auto& [name, tensor] : tensors) by_name[name] = &tensor;
   for (const auto& [name, param] : params) {
     const Tensor& from = *by_name.at(name);
-    Variable handle = param;  // shares the network's storage
-    Tensor& target = handle.mutable_value();
-    std::copy(from.data(), from.data() + from.numel(), target.data());
+    copy_into_parameter(param, from);
   }
+}
+
+void copy_into_parameter(const Variable& param, const Tensor& value) {
+  Variable handle = param;  // shares the network's storage
+  Tensor& target = handle.mutable_value();
+  std::copy(value.data(), value.data() + value.numel(), target.data());
 }
 
 WeightsFile load_parameters(const std::filesystem::path& path, const std::vector<NamedParameter>& params) {

@@ -6,6 +6,8 @@
 // Readable by h5py and h5dump. Files are written to a temporary file in the same folder and renamed into place.
 #pragma once
 
+#include <H5Ipublic.h>  // hid_t
+
 #include <filesystem>
 #include <map>
 #include <stdexcept>
@@ -57,6 +59,10 @@ void check_names_and_shapes(const std::vector<std::pair<std::string, Shape>>& ex
 // they came from) and copies them into the parameters in place.
 void copy_into_parameters(const NamedTensors& tensors, const std::vector<NamedParameter>& params,
                           const std::string& source);
+// One tensor into one parameter in place (the network's handles stay valid); the shapes must agree (the caller's check).
+void copy_into_parameter(const Variable& param, const Tensor& value);
+// A numeric dataset `name` under an open HDF5 location, as float32; throws std::runtime_error naming `path`.
+Tensor read_dataset(const std::filesystem::path& path, hid_t location, const std::string& name);
 // Reads `path` and copies its tensors into `params` (in place: handles held by the network stay valid), after
 // checking every name and shape. Returns the whole file (optimizer state and attributes included).
 WeightsFile load_parameters(const std::filesystem::path& path, const std::vector<NamedParameter>& params);
