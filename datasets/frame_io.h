@@ -31,9 +31,6 @@ struct RawFrame {
   std::vector<cv::Mat> ranks;  // 7 x CV_8U HxW, index k-1 = affordance k, 0 = absent, 1 = top rank
 };
 
-// Reads and checks the four files of a frame; each must be width x height (the real dataset: 640x480).
-// Throws BadFrameError naming the file that is missing, corrupt, of the wrong size or type, lacks gt_label, or
-// whose gt_label has no object pixels (every UMD frame shows one object).
 // A colour image and its registered depth map, of any size (what a camera gives): the colour decoded as BGR, the
 // depth a single-channel 16-bit PNG in millimetres of the same size. Throws BadFrameError naming the file.
 struct RgbdImage {
@@ -46,6 +43,9 @@ RgbdImage read_rgbd(const std::string& rgb_path, const std::string& depth_path);
 // std::runtime_error naming the file.
 void write_image_atomically(const std::filesystem::path& path, const cv::Mat& image, const std::vector<int>& params = {});
 
+// Reads and checks the four files of a frame; each must be width x height (the real dataset: 640x480).
+// Throws BadFrameError naming the file that is missing, corrupt, of the wrong size or type, lacks gt_label, or
+// whose gt_label has no object pixels (every UMD frame shows one object).
 RawFrame read_raw_frame(const FramePaths& paths, int width = kUmdWidth, int height = kUmdHeight);
 
 // Reads only the label map (for statistics and full-resolution evaluation), with the same checks.

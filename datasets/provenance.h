@@ -20,6 +20,8 @@ bool is_real_umd_dataset(const std::string& root);
 // "synthetic", "umd", "umd_format").
 std::string data_kind_of(const std::string& root);
 std::string data_kind_words(const std::string& kind);
+// Whether `kind` is one of data_kind_of's kinds.
+bool is_data_kind(const std::string& kind);
 
 // Writes the marker with a one-paragraph description (generator settings), atomically.
 void write_synthetic_marker(const std::string& root, const std::string& description);

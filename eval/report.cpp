@@ -120,7 +120,7 @@ EvalReport::EvalReport(std::filesystem::path run_dir, RunInfo info, ReportOption
       info_(std::move(info)),
       options_(options),
       accumulator_(options.threads, options.batch_size) {
-  if (info_.data_kind != "synthetic" && info_.data_kind != "umd" && info_.data_kind != "umd_format") {
+  if (!datasets::is_data_kind(info_.data_kind)) {
     throw std::invalid_argument("EvalReport: data kind must be \"synthetic\", \"umd\" or \"umd_format\", got \"" + info_.data_kind +
                                 "\"");
   }

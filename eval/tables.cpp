@@ -212,7 +212,7 @@ EvaluatedRun read_evaluated_run(const std::filesystem::path& run_dir) {
   run.method = require_string(j, "method", where);
   const auto& data = require_key(j, "data", where);
   run.data_kind = require_string(data, "kind", where + " \"data\"");
-  if (run.data_kind != "umd" && run.data_kind != "umd_format" && run.data_kind != "synthetic") {
+  if (!datasets::is_data_kind(run.data_kind)) {
     throw std::runtime_error(where + ": \"data.kind\" must be \"umd\", \"umd_format\" or \"synthetic\", got \"" + run.data_kind + "\"");
   }
   run.split = require_string(data, "split", where + " \"data\"");

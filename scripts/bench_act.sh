@@ -23,4 +23,5 @@ while read -r side tool; do
   echo "$tool: total ${t%% *} s (stage $(echo "$t" | cut -d' ' -f2), inference $(echo "$t" | cut -d' ' -f3) s)"
   times+=("${t%% *}")
 done < "$data/novel_split.txt"
+if [ ${#times[@]} -eq 0 ]; then echo "no frame was timed"; exit 1; fi
 printf '%s\n' "${times[@]}" | sort -n | awk '{a[NR]=$1} END {if (NR) printf "frames %d, median %.3f s, max %.3f s per frame\n", NR, (NR%2 ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2), a[NR]}'

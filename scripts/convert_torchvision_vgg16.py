@@ -40,11 +40,13 @@ def main(argv):
         return 1
     with h5py.File(target, "w") as out:
         out.attrs["affctx_source"] = "torchvision_vgg16"
+        written = 0
         for name, tensor in loaded.items():
             if not torch.is_tensor(tensor) or not tensor.is_floating_point():
                 continue
             out.create_dataset(name, data=tensor.detach().to(torch.float32).numpy())
-    print(f"wrote {target} ({len(loaded)} tensors)")
+            written += 1
+    print(f"wrote {target} ({written} tensors)")
     return 0
 
 

@@ -53,7 +53,9 @@ step "tables"
 step "the arm: grasp the first test-side tool with a handle on the simulated Panda (affctx act)"
 act_tool="$(awk '$1 == 2 && $2 ~ /^(trowel|tenderizer|saw|shears|shovel|scoop|ladle|knife|hammer|spoon|mallet|scissors|turner)_/ \
   {print $2; exit}' "$data/novel_split.txt")"
-if OMP_NUM_THREADS=1 "$bin" act --run "$run" --do grasp --rgb "$data/tools/$act_tool/${act_tool}_00000001_rgb.jpg" \
+if [ -z "$act_tool" ]; then
+  echo "(no test-side tool with a handle in $data/novel_split.txt)"
+elif OMP_NUM_THREADS=1 "$bin" act --run "$run" --do grasp --rgb "$data/tools/$act_tool/${act_tool}_00000001_rgb.jpg" \
     --out "$run/act"; then
   echo "picture: $run/act/act.png, trajectory: $run/act/trajectory.jsonl"
 else
