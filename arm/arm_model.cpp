@@ -103,24 +103,6 @@ JointSpec read_joint(const YAML::Node& node, const JointSpec* defaults, const st
 
 }  // namespace
 
-Eigen::VectorXd ArmModel::lower_limits() const {
-  Eigen::VectorXd v(dof());
-  for (int i = 0; i < dof(); ++i) v[i] = joints[i].lower;
-  return v;
-}
-
-Eigen::VectorXd ArmModel::upper_limits() const {
-  Eigen::VectorXd v(dof());
-  for (int i = 0; i < dof(); ++i) v[i] = joints[i].upper;
-  return v;
-}
-
-Eigen::VectorXd ArmModel::max_velocities() const {
-  Eigen::VectorXd v(dof());
-  for (int i = 0; i < dof(); ++i) v[i] = joints[i].max_velocity;
-  return v;
-}
-
 bool ArmModel::within_limits(const Eigen::VectorXd& q, double tolerance) const {
   if (q.size() != dof()) return false;
   for (int i = 0; i < dof(); ++i) {

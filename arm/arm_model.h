@@ -45,9 +45,6 @@ struct ArmModel {
   Eigen::VectorXd ready;  // joint angles of the ready pose
 
   int dof() const { return static_cast<int>(joints.size()); }
-  Eigen::VectorXd lower_limits() const;
-  Eigen::VectorXd upper_limits() const;
-  Eigen::VectorXd max_velocities() const;
   // True when q has dof() entries, all finite and within [lower - tolerance, upper + tolerance].
   bool within_limits(const Eigen::VectorXd& q, double tolerance = 0.0) const;
   // q moved into the limits, entry by entry (q must have dof() entries).

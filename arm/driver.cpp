@@ -62,12 +62,6 @@ Eigen::Isometry3d SimulatedArm::object_pose(const std::string& name) const {
   return it->second;
 }
 
-std::vector<Eigen::Isometry3d> SimulatedArm::tcp_path() const {
-  std::vector<Eigen::Isometry3d> path;
-  for (const auto& s : log_) path.push_back(s.base_from_tcp);
-  return path;
-}
-
 std::optional<Eigen::Isometry3d> SimulatedArm::held_object_pose(int k) const {
   if (k < 0 || k >= static_cast<int>(log_.size()))
     throw std::out_of_range("SimulatedArm: log sample " + std::to_string(k) + " of " + std::to_string(log_.size()));

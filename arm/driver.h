@@ -67,7 +67,6 @@ class SimulatedArm final : public ArmDriver {
 
   // Every executed sample, the start state first.
   const std::vector<ExecutedSample>& log() const { return log_; }
-  std::vector<Eigen::Isometry3d> tcp_path() const;
   // The held object's pose at log sample k; nullopt when nothing was held there.
   std::optional<Eigen::Isometry3d> held_object_pose(int k) const;
 

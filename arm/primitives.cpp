@@ -53,24 +53,21 @@ class Builder {
     primitive_.contacts.push_back({primitive_.waypoints.size() - 1, point});
     return *this;
   }
-  // The grasp's own waypoints (the TCP is the point): above, descend, close, lift.
-  Builder& grasp(const Eigen::Isometry3d& at, const PrimitiveOptions& o) {
-    const Eigen::Vector3d p = at.translation();
-    push(at, p + o.approach_height * kUp, "above grasp", GripperEvent::open);
-    push(at, p, "descend to grasp");
-    push(at, p, "close", GripperEvent::close);
-    push(at, p + o.lift_height * kUp, "lift");
+  // The grasp's own waypoints at the TCP position `at` (the tool is not held yet: the TCP, not the point, goes
+  // there): above, descend, close, lift. With `contact`, the descent is the primitive's contact (pick's).
+  Builder& grasp(const Eigen::Vector3d& at, const PrimitiveOptions& o, bool contact = false) {
+    tcp_to(at + o.approach_height * kUp, "above grasp", GripperEvent::open);
+    tcp_to(at, "descend to grasp");
+    if (contact) primitive_.contacts.push_back({primitive_.waypoints.size() - 1, at});
+    tcp_to(at, "close", GripperEvent::close);
+    tcp_to(at + o.lift_height * kUp, "lift");
     return *this;
   }
   Primitive build() { return std::move(primitive_); }
 
  private:
-  void push(const Eigen::Isometry3d& orientation_of, const Eigen::Vector3d& tcp, const std::string& label,
-            GripperEvent gripper = GripperEvent::none) {
-    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-    pose.linear() = orientation_of.linear();
-    pose.translation() = tcp;
-    primitive_.waypoints.push_back({pose, gripper, label});
+  void tcp_to(const Eigen::Vector3d& tcp, const std::string& label, GripperEvent gripper = GripperEvent::none) {
+    primitive_.waypoints.push_back({tcp_for_point(rotation_, Eigen::Vector3d::Zero(), tcp), gripper, label});
   }
 
   Eigen::Matrix3d rotation_;
@@ -101,10 +98,8 @@ Primitive pick(const Eigen::Isometry3d& base_from_tcp_grasp, const PrimitiveOpti
   check_options(o);
   check_point(base_from_tcp_grasp.translation(), "grasp");
   Builder b("pick", base_from_tcp_grasp.linear(), Eigen::Vector3d::Zero());
-  b.grasp(base_from_tcp_grasp, o);
-  Primitive p = b.build();
-  p.contacts.push_back({1, base_from_tcp_grasp.translation()});  // descend to grasp
-  return p;
+  b.grasp(base_from_tcp_grasp.translation(), o, true);
+  return b.build();
 }
 
 Primitive place_in(const Eigen::Isometry3d& carry, const Eigen::Vector3d& place_point,
@@ -123,7 +118,7 @@ Primitive pound(const Eigen::Isometry3d& grasp, const Eigen::Vector3d& pound_poi
   check_point(pound_point, "pound point");
   check_point(target, "target");
   Builder b("pound", grasp.linear(), point_in_tcp(grasp, pound_point));
-  b.grasp(grasp, o);
+  b.grasp(grasp.translation(), o);
   const Eigen::Vector3d above = target + o.strike_height * kUp;
   b.to(above, "above target");
   for (int s = 1; s <= o.strikes; ++s)
@@ -142,7 +137,7 @@ Primitive cut(const Eigen::Isometry3d& grasp, const Eigen::Vector3d& edge_midpoi
     throw std::invalid_argument("cut: the edge direction has no horizontal part (a vertical or unknown edge)");
   along.normalize();
   Builder b("cut", grasp.linear(), point_in_tcp(grasp, edge_midpoint));
-  b.grasp(grasp, o);
+  b.grasp(grasp.translation(), o);
   for (int s = 1; s <= o.slices; ++s) {
     const double sign = s % 2 == 1 ? 1.0 : -1.0;  // back and forth
     const Eigen::Vector3d start = target - sign * 0.5 * o.slice_length * along;
@@ -169,7 +164,7 @@ Primitive scoop(const Eigen::Isometry3d& grasp, const Eigen::Vector3d& scoop_poi
   drag.z() = 0;
   drag = drag.norm() > 1e-6 ? drag.normalized() : Eigen::Vector3d::UnitX();
   Builder b("scoop", grasp.linear(), point_in_tcp(grasp, scoop_point));
-  b.grasp(grasp, o);
+  b.grasp(grasp.translation(), o);
   const Eigen::Vector3d in = source - o.scoop_depth * kUp;
   const Eigen::Vector3d dragged = in + o.scoop_drag * drag;
   b.to(source + o.tool_clearance * kUp, "above source")
