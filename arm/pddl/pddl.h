@@ -195,8 +195,10 @@ Validation validate(const Domain& domain, const Problem& problem, const Plan& pl
 std::optional<std::filesystem::path> find_fast_downward();
 
 // Runs `executable domain problem --search SEARCH` in work_dir (its sas_plan and output.sas stay there), reads
-// the plan. Fast Downward's "no solution" exit codes (11, 12) give kUnsolvable; another failure is
-// std::runtime_error with the end of its output. search: "astar(blind())" or "lama-first" (passed as --alias).
+// the plan. Fast Downward's proofs that no plan exists (exit 10 translator, 11 search, or 12 after a complete
+// search explored the whole space) give kUnsolvable; 12 otherwise and out of memory / time (20-24) give kLimit;
+// another failure is std::runtime_error with the end of its output. search: "astar(blind())" (any search
+// expression, passed as --search after the files) or "lama-first" (a name without parentheses: --alias, before).
 SearchResult run_fast_downward(const std::filesystem::path& executable, const std::filesystem::path& domain,
                                const std::filesystem::path& problem, const std::string& search,
                                const std::filesystem::path& work_dir);
