@@ -23,6 +23,7 @@ data:
   cache_dir: ""                 # non-empty: cache the preprocessed dataset in HDF5 there
   prefetch: 4                   # frames decoded ahead on a background thread
 model:
+  detector: objectness          # objectness (the paper) | classes: background + the 17 UMD categories (AffNet)
   attention: true
   attribute: true
   mask_loss: ce                 # ce | kl (ranked)

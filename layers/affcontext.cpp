@@ -19,8 +19,6 @@
 namespace affctx {
 namespace {
 
-constexpr int kObjectColumn = 4;  // class-specific deltas: columns 4..7 belong to the object class
-
 AnchorOptions anchor_options(const AffContextConfig& c) {
   AnchorOptions o;
   o.base_size = c.feat_stride();
@@ -104,6 +102,14 @@ class PartTimer {
 }  // namespace
 
 std::string AffContextConfig::variant_name() const {
+  if (class_aware()) {
+    AffContextConfig objectness = *this;
+    objectness.detector = "objectness";
+    const std::string name = objectness.variant_name();
+    const std::string obj_wise = "Obj-wise";
+    return name.compare(0, obj_wise.size(), obj_wise) == 0 ? "AffNet" + name.substr(obj_wise.size())
+                                                           : name + "+classes";
+  }
   if (multi) return attention || attribute ? "Multi+" + std::string(attention ? "attention" : "attribute") : "Multi";
   if (mask_loss == "kl") {
     if (attention && !attribute) return "AffContext_KL-att";
@@ -120,6 +126,8 @@ void AffContextConfig::validate() const {
   auto fail = [](const std::string& field, const std::string& why) {
     throw std::invalid_argument("model." + field + ": " + why);
   };
+  if (detector != "objectness" && detector != "classes")
+    fail("detector", "expected 'objectness' or 'classes', got '" + detector + "'");
   if (mask_loss != "ce" && mask_loss != "kl") fail("mask_loss", "expected 'ce' or 'kl', got '" + mask_loss + "'");
   if (mask_deconv != "full" && mask_deconv != "grouped")
     fail("mask_deconv", "expected 'full' or 'grouped', got '" + mask_deconv + "'");
@@ -186,6 +194,10 @@ LossTerms AffContext::forward_train(const Tensor& image, float image_scale, cons
   timer.restart(part(&ForwardProfile::targets));
   const std::vector<Box> anchors = shift_anchors(base_anchors_, rpn.height, rpn.width, c.feat_stride());
   const std::vector<Box> gt_boxes{gt.box};
+  if (c.class_aware() && (gt.category < 0 || gt.category >= kNumObjectCategories))
+    throw std::invalid_argument("AffContext::forward_train: model.detector: classes needs the object's category in "
+                                "[0, " + std::to_string(kNumObjectCategories) + "), got " +
+                                std::to_string(gt.category));
 
   // ---- L_rpn ----
   AnchorTargetOptions at;
@@ -219,6 +231,7 @@ LossTerms AffContext::forward_train(const Tensor& image, float image_scale, cons
     pt.bg_iou_hi = static_cast<float>(c.roi_bg_iou_hi);
     pt.bg_iou_lo = static_cast<float>(c.roi_bg_iou_lo);
     rois = sample_rois(proposals.boxes, gt_boxes, pt, rng);
+    if (c.class_aware()) assign_roi_classes(rois, {gt.category}, c.detection_classes());
   }
   const int num_rois = static_cast<int>(rois.rois.size());
   if (profile) {
@@ -231,7 +244,7 @@ LossTerms AffContext::forward_train(const Tensor& image, float image_scale, cons
   timer.restart(part(&ForwardProfile::detection));
   const DetectionOutput det = detection_->forward(roi_align(features, rois.rois, ro), rng);
   timer.restart(part(&ForwardProfile::losses));
-  add_term("cls", softmax_cross_entropy(det.objectness, rois.labels, -1), c.w_cls);
+  add_term("cls", softmax_cross_entropy(det.classification, rois.labels, -1), c.w_cls);
   if (c.class_specific_bbox) {
     add_term("bbox", smooth_l1(det.deltas, rois.bbox_targets, 1.0, rois.bbox_inside_weights,
                                rois.bbox_outside_weights, num_rois), c.w_bbox);
@@ -366,23 +379,40 @@ AffContext::PastedMaps AffContext::paste_detections(const Tensor& image, float i
   for (int a = 0; a < kNumAffordances; ++a) maps.probability.push_back(cv::Mat::zeros(out_h, out_w, CV_32FC1));
   if (proposals.boxes.empty()) return maps;
 
-  // ---- detections: objectness, box decode, NMS, threshold ----
+  // ---- detections: score (objectness, or the best class), box decode, NMS, threshold ----
   const RoIAlignOptions ro = roi_options(c);
   if (profile) profile->detection_rois = static_cast<int>(proposals.boxes.size());
   timer.restart(part(&ForwardProfile::detection));
   const DetectionOutput det = detection_->forward(roi_align(features, proposals.boxes, ro), unused_rng);
   timer.restart(part(&ForwardProfile::targets));
-  const std::vector<float> scores = object_probabilities(det.objectness.value());
+  std::vector<float> scores;
+  std::vector<int> classes;  // each RoI's class: 1 (object), or its best non-background class
+  if (c.class_aware()) {
+    const Tensor probabilities = softmax(det.classification, 1).value();  // [N, K]
+    const int64_t k_classes = probabilities.size(1);
+    for (int64_t i = 0; i < probabilities.size(0); ++i) {
+      const float* p = probabilities.data() + i * k_classes;
+      const int best = static_cast<int>(std::max_element(p + 1, p + k_classes) - p);
+      classes.push_back(best);
+      scores.push_back(p[best]);
+    }
+  } else {
+    scores = object_probabilities(det.classification.value());
+    classes.assign(scores.size(), 1);
+  }
   const Tensor& deltas = det.deltas.value();
   const int64_t stride = deltas.size(1);
-  const int64_t column = c.class_specific_bbox ? kObjectColumn : 0;
   const BoxNormalization norm;
   std::vector<Box> boxes(proposals.boxes.size());
   for (size_t i = 0; i < boxes.size(); ++i) {
+    // Class-specific deltas: the RoI's class's four columns (the object's, 4..7, for objectness).
+    const int64_t column = c.class_specific_bbox ? 4 * static_cast<int64_t>(classes[i]) : 0;
     BoxDelta d{};
     for (int k = 0; k < 4; ++k) d[k] = deltas[static_cast<int64_t>(i) * stride + column + k];
     boxes[i] = clip_box(decode_box(proposals.boxes[i], norm.denormalize(d)), height, width);
   }
+  // One class-agnostic NMS over every RoI's score, for both detectors: a UMD frame shows one object, and two
+  // boxes of different classes on one object would paste its masks twice and let the zoom pass pick either.
   std::vector<int> keep = nms(boxes, scores, static_cast<float>(c.test_nms), c.max_detections);
   std::vector<int> chosen;
   for (size_t k = 0; k < keep.size(); ++k)
@@ -412,6 +442,7 @@ AffContext::PastedMaps AffContext::paste_detections(const Tensor& image, float i
     Detection detection;
     detection.box = b;
     detection.score = scores[chosen[d]];
+    if (c.class_aware()) detection.category = classes[chosen[d]] - 1;
     maps.detections.push_back(detection);
     if (roi.width <= 0 || roi.height <= 0) continue;
     for (int k = 0; k < MaskBranch::kMaskClasses; ++k) {

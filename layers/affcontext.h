@@ -2,7 +2,9 @@
 //   image -> VGG-16 -> RPN (proposals) -> RoIAlign -> detection branch (objectness, box, affordance attribute)
 //                                      -> RoIAlign -> mask branch with region self-attention -> 8-channel masks
 // One class serves every variant of the paper's tables (attention / attribute on or off, CE or ranked KL mask
-// loss, Multi); forward_train() returns the weighted loss terms, infer() the full-image affordance maps.
+// loss, Multi), and with model.detector: classes the object-aware AffNet baseline, whose detection branch classifies
+// the object's category instead of objectness; forward_train() returns the weighted loss terms, infer() the
+// full-image affordance maps.
 #pragma once
 
 #include <array>
@@ -26,6 +28,7 @@ constexpr int kNumAffordances = 7;
 // One training image's ground truth, at the network's input resolution.
 struct GroundTruth {
   Box box{};                                  // the object's tight box (one object per UMD frame)
+  int category = -1;                          // its category (kNumObjectCategories; class detectors need it)
   std::array<float, kNumAffordances> attributes{};  // which affordances the object has, in id order 1..7
   cv::Mat label;                              // CV_8UC1, 0 background, 1..7 affordance, 255 ignore
   std::vector<cv::Mat> ranks;                 // 7 x CV_8UC1 rank maps (needed by the ranked and Multi variants)
@@ -37,8 +40,9 @@ struct LossTerms {
 };
 
 struct Detection {
-  Box box{};      // in output-map pixels
-  float score = 0;
+  Box box{};          // in output-map pixels
+  float score = 0;    // objectness, or for a class-aware detector the probability of `category`
+  int category = -1;  // a class-aware detector's arg-max category (kNumObjectCategories); -1 for objectness
 };
 
 // What one forward_train() or infer() call spent in each part, filled when the caller passes a profile: wall

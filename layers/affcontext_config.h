@@ -15,8 +15,16 @@ struct DeconvSpec {
   int output_size(int input) const { return (input - 1) * stride - 2 * pad + kernel; }
 };
 
+// The object categories a class-aware detector tells apart: UMD's 17 tool categories, in the order of
+// datasets::umd_categories() (alphabetical, bowl .. turner), which is also UmdSample::category_index's.
+constexpr int kNumObjectCategories = 17;
+
 struct AffContextConfig {
   // ---- variant switches (Table "Ablation Study" and the baselines) ----
+  // What the detection branch classifies: "objectness" (the paper's category-agnostic AffContext: background vs
+  // object, 2 logits) or "classes" (the object-aware AffordanceNet baseline, the paper's AffNet rows: background
+  // plus the 17 categories, logit 0 background and logit c + 1 category c of kNumObjectCategories).
+  std::string detector = "objectness";
   bool attention = true;
   bool attribute = true;
   std::string mask_loss = "ce";   // "ce" (per-pixel multinomial CE) or "kl" (ranked: KL to the rank distribution)
@@ -65,7 +73,8 @@ struct AffContextConfig {
   bool roi_aligned = false;       // half-pixel offset (Detectron2 aligned=True); the Caffe code has none
   int fc_dim = 4096;
   double dropout = 0.5;
-  bool class_specific_bbox = true;  // 8 deltas (2 classes x 4) as in the public code, or 4
+  // detection_classes() x 4 deltas (8 for objectness, as in the public code; 72 for classes), or 4 for all.
+  bool class_specific_bbox = true;
 
   // ---- mask branch ----
   int mask_channels = 512;        // convs before and at the attention map
@@ -92,8 +101,14 @@ struct AffContextConfig {
   int max_detections = 10;
   bool test_flip = false;         // average the maps of the image and of its mirror image (not in the paper)
 
+  bool class_aware() const { return detector == "classes"; }
+  // Logits of the detection branch's classifier: 2 (background, object) or 1 + kNumObjectCategories.
+  int detection_classes() const { return class_aware() ? 1 + kNumObjectCategories : 2; }
+  int box_deltas() const { return class_specific_bbox ? 4 * detection_classes() : 4; }
+
   // The paper's name of this variant: "Obj-wise", "Obj-wise+attribute", "Obj-wise+attention", "AffContext",
-  // "KLdiv", "AffContext_KL-att", "Multi" (or a descriptive combination for other switch settings).
+  // "KLdiv", "AffContext_KL-att", "Multi" (or a descriptive combination for other switch settings); with classes,
+  // "AffNet" for the Obj-wise switches, else the Obj-wise name's AffNet form or "<name>+classes".
   std::string variant_name() const;
   // Whether the outputs are read as a ranking (the ranked table applies).
   bool ranked() const { return mask_loss == "kl" || multi; }

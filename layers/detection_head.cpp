@@ -7,8 +7,8 @@ DetectionHead::DetectionHead(int c_in, const AffContextConfig& config, Rng& rng)
   fc6_ = std::make_unique<Linear>(flat, config.fc_dim, rng);
   fc7_ = std::make_unique<Linear>(config.fc_dim, config.fc_dim, rng);
   // py-faster-rcnn fillers: cls N(0, 0.01), bbox N(0, 0.001).
-  cls_ = std::make_unique<Linear>(config.fc_dim, 2, rng, 0.01);
-  bbox_ = std::make_unique<Linear>(config.fc_dim, config.class_specific_bbox ? 8 : 4, rng, 0.001);
+  cls_ = std::make_unique<Linear>(config.fc_dim, config.detection_classes(), rng, 0.01);
+  bbox_ = std::make_unique<Linear>(config.fc_dim, config.box_deltas(), rng, 0.001);
   register_module("fc6", *fc6_);
   register_module("fc7", *fc7_);
   register_module("cls", *cls_);
@@ -24,7 +24,7 @@ DetectionOutput DetectionHead::forward(const Variable& roi_features, Rng& rng) c
   x = dropout(relu(fc6_->forward(x)), dropout_, training(), rng);
   x = dropout(relu(fc7_->forward(x)), dropout_, training(), rng);
   DetectionOutput out;
-  out.objectness = cls_->forward(x);
+  out.classification = cls_->forward(x);
   out.deltas = bbox_->forward(x);
   if (attribute_) out.attribute = attribute_->forward(x);
   return out;

@@ -1,6 +1,6 @@
-// The detection branch: RoIAlign features [R, C, 7, 7] -> fc6 -> fc7 (ReLU, dropout) -> objectness (2 logits),
-// box deltas (8 class-specific or 4), and the affordance attribute head (7 independent sigmoid logits, an
-// auxiliary task used in training only).
+// The detection branch: RoIAlign features [R, C, 7, 7] -> fc6 -> fc7 (ReLU, dropout) -> the classifier (objectness:
+// 2 logits; a class-aware detector: background + 17 categories), box deltas (4 per class, or 4), and the affordance
+// attribute head (7 independent sigmoid logits, an auxiliary task used in training only).
 #pragma once
 
 #include <memory>
@@ -11,8 +11,8 @@
 namespace affctx {
 
 struct DetectionOutput {
-  Variable objectness;  // [R, 2]
-  Variable deltas;      // [R, 8] or [R, 4]
+  Variable classification;  // [R, K] logits, K = config.detection_classes(): column 0 background
+  Variable deltas;          // [R, 4K] class-specific, or [R, 4]
   Variable attribute;   // [R, 7], undefined when the head is off
 };
 

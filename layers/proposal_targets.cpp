@@ -77,6 +77,34 @@ ProposalTargets sample_rois(const std::vector<Box>& proposals, const std::vector
   return t;
 }
 
+void assign_roi_classes(ProposalTargets& targets, const std::vector<int>& gt_classes, int num_classes) {
+  const int64_t rois = static_cast<int64_t>(targets.rois.size());
+  const int64_t width = 4 * static_cast<int64_t>(num_classes);
+  Tensor bbox_targets({rois, width}), inside({rois, width}), outside({rois, width});
+  for (int i = 0; i < targets.num_fg; ++i) {
+    const int g = targets.gt_index[i];
+    if (g < 0 || static_cast<size_t>(g) >= gt_classes.size())
+      throw std::invalid_argument("assign_roi_classes: RoI " + std::to_string(i) + " refers to gt box " +
+                                  std::to_string(g) + " but there are classes for " +
+                                  std::to_string(gt_classes.size()));
+    const int label = gt_classes[g] + 1;
+    if (label < 1 || label >= num_classes)
+      throw std::invalid_argument("assign_roi_classes: gt box " + std::to_string(g) + " has class " +
+                                  std::to_string(gt_classes[g]) + ", outside [0, " + std::to_string(num_classes - 1) +
+                                  ")");
+    targets.labels[i] = label;
+    // [R, 4] agnostic deltas of row i -> [R, 4K] row i, columns 4 * label .. 4 * label + 3.
+    for (int c = 0; c < 4; ++c) {
+      bbox_targets[i * width + 4 * label + c] = targets.bbox_targets_agnostic[i * 4 + c];
+      inside[i * width + 4 * label + c] = targets.bbox_inside_weights_agnostic[i * 4 + c];
+      outside[i * width + 4 * label + c] = targets.bbox_outside_weights_agnostic[i * 4 + c];
+    }
+  }
+  targets.bbox_targets = std::move(bbox_targets);
+  targets.bbox_inside_weights = std::move(inside);
+  targets.bbox_outside_weights = std::move(outside);
+}
+
 std::vector<Box> foreground_rois(const ProposalTargets& targets) {
   return std::vector<Box>(targets.rois.begin(), targets.rois.begin() + targets.num_fg);
 }

@@ -28,10 +28,11 @@ struct ProposalTargetOptions {
 
 struct ProposalTargets {
   std::vector<Box> rois;      // [R], foreground first
-  std::vector<int> labels;    // [R]: 1 object, 0 background
+  std::vector<int> labels;    // [R]: 1 object, 0 background (assign_roi_classes: the object's class)
   std::vector<int> gt_index;  // [R]: index into gt_boxes of a foreground RoI's box, -1 for background
   int num_fg = 0;             // rois[0, num_fg) are foreground
-  // Class-specific layout of the public code: 2 classes x 4, the object's deltas in columns 4..7.
+  // Class-specific layout of the public code: 2 classes x 4, the object's deltas in columns 4..7 (after
+  // assign_roi_classes: K classes x 4, in columns 4k..4k+3 of the RoI's class k).
   Tensor bbox_targets;          // [R, 8], normalised deltas; 0 for background and in the background columns
   Tensor bbox_inside_weights;   // [R, 8]: 1 in columns 4..7 of foreground RoIs
   Tensor bbox_outside_weights;  // [R, 8]: equal to the inside weights (py-faster-rcnn)
@@ -45,6 +46,13 @@ struct ProposalTargets {
 // be sampled as a foreground RoI). Returns no RoIs only when there are neither proposals nor gt boxes.
 ProposalTargets sample_rois(const std::vector<Box>& proposals, const std::vector<Box>& gt_boxes,
                             const ProposalTargetOptions& options, Rng& rng);
+
+// The class-aware form of the targets (py-faster-rcnn's proposal_target_layer with object classes), for a
+// detector of num_classes logits (0 background): each foreground RoI's label becomes gt_classes[g] + 1 for its gt
+// box g, and the class-specific box targets and weights are laid out again as [R, 4 * num_classes] with its deltas
+// in that class's four columns. Background RoIs and the class-agnostic targets are unchanged. Throws
+// std::invalid_argument unless gt_classes has one class in [0, num_classes - 1) per gt box.
+void assign_roi_classes(ProposalTargets& targets, const std::vector<int>& gt_classes, int num_classes);
 
 // The foreground RoIs (rois[0, num_fg)) and, for each, the gt box it belongs to: the inputs of the mask targets.
 std::vector<Box> foreground_rois(const ProposalTargets& targets);

@@ -25,6 +25,7 @@ DeconvSpec read_deconv(Config& c, const std::string& key, const DeconvSpec& fall
 AffContextConfig read_model(Config& c) {
   AffContextConfig m;
   const std::string p = "model.";
+  m.detector = c.get<std::string>(p + "detector", m.detector, {"objectness", "classes"});
   m.attention = c.get<bool>(p + "attention", m.attention);
   m.attribute = c.get<bool>(p + "attribute", m.attribute);
   m.mask_loss = c.get<std::string>(p + "mask_loss", m.mask_loss, {"ce", "kl"});

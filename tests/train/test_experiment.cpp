@@ -193,6 +193,7 @@ TEST(Experiment, SchemaErrorsNameTheKeyTheFileAndTheLine) {
       {"model:\n  test_flip: 2\n", "model.test_flip", "expected", 3},
       // bad choices
       {"model:\n  mask_loss: bce\n", "model.mask_loss", "not one of", 3},
+      {"model:\n  detector: foo\n", "model.detector", "not one of", 3},
       {"data:\n  split: random\n", "data.split", "not one of", 3},
       {"data:\n  depth_mode: log\n", "data.depth_mode", "not one of", 3},
       {"data:\n  kind: coco\n", "data.kind", "not one of", 3},
