@@ -5,8 +5,10 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "datasets/preprocess.h"
 #include "datasets/provenance.h"
 #include "datasets/umd_dataset.h"
+#include "eval/detection_accuracy.h"
 #include "eval/report.h"
 #include "train/progress.h"
 
@@ -32,6 +34,9 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
   info.variant = {{"attention", ex.model.attention}, {"attribute", ex.model.attribute},
                   {"mask_loss", ex.model.mask_loss}, {"multi", ex.model.multi},
                   {"config", ex.config_path.string()}, {"weights", predictor.weights().string()}};
+  // Only class-aware runs say their detector, so objectness runs' variants read as they always have.
+  const bool class_aware = ex.model.class_aware();
+  if (class_aware) info.variant["detector"] = ex.model.detector;
   info.data_kind = datasets::data_kind_of(data.root());
   info.split = data_options.split.name;
   info.side = datasets::side_name(data_options.side);
@@ -54,6 +59,7 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
     progress = std::make_unique<train::Progress>(*log, progress_options);
   }
   const bool ranked = ex.model.ranked();
+  DetectionAccuracy detection_accuracy;
   double inference_seconds = 0;
   for (size_t i = 0; i < count; ++i) {
     const datasets::FrameRecord& record = data.frame(i);
@@ -61,6 +67,13 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
     datasets::RawFrame raw = datasets::read_raw_frame(paths, data_options.expected_width, data_options.expected_height);
     train::Prediction prediction = predictor.predict(raw.bgr, raw.depth, paths.rgb);
     inference_seconds += prediction.seconds;
+    if (class_aware) {
+      // The frame's object: the tight box of its labelled pixels, as corners inclusive like the detections'.
+      const Box extent = datasets::tight_box(raw.label);
+      if (extent[2] > extent[0] && extent[3] > extent[1])
+        detection_accuracy.add_frame({extent[0], extent[1], extent[2] - 1.0f, extent[3] - 1.0f},
+                                     record.category_index, prediction.objects);
+    }
     EvalImage scored;
     scored.id = record.id;
     scored.pred_label = prediction.label;
@@ -74,11 +87,15 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
     if (progress) progress->update(static_cast<int64_t>(i + 1), {}, std::nan(""), prediction.seconds);
   }
   if (progress) progress->finish();
-  const nlohmann::json scores =
-      report.finish({{"timing", {{"inference_seconds", inference_seconds},
-                                 {"inference_images_per_second", count / std::max(1e-9, inference_seconds)}}},
-                     // `affctx tables --aggregate-seeds` groups runs by the fingerprint and reports the seeds
-                     {"training", {{"seed", ex.seed}, {"config_fingerprint", train::config_fingerprint(ex)}}}});
+  nlohmann::json extra = {{"timing", {{"inference_seconds", inference_seconds},
+                                      {"inference_images_per_second", count / std::max(1e-9, inference_seconds)}}},
+                          // `affctx tables --aggregate-seeds` groups runs by the fingerprint and reports the seeds
+                          {"training", {{"seed", ex.seed}, {"config_fingerprint", train::config_fingerprint(ex)}}}};
+  if (class_aware) {
+    extra["detection_accuracy"] = detection_accuracy.to_json();
+    detection_accuracy.write_csv(report.eval_dir());
+  }
+  const nlohmann::json scores = report.finish(extra);
   if (log) {
     *log << "\nweighted F-measure (" << info.side << ", " << count << " images):\n";
     for (const auto& key : affordance_keys()) {
@@ -87,6 +104,11 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
     }
     const auto& avg = scores["fmeasure"]["average"];
     *log << "  average: " << (avg.is_null() ? std::string("-") : std::to_string(avg.get<double>())) << "\n";
+    if (class_aware)
+      *log << "\ndetection accuracy (" << info.side << ", IoU >= " << detection_accuracy.iou_threshold()
+           << "; accuracy: the best-scoring overlapping detection has the object's class; top-1 frame: the frame's "
+           << "top detection has it):\n"
+           << detection_accuracy.table();
     *log << "inference " << count / std::max(1e-9, inference_seconds) << " images/s; results in "
          << report.eval_dir().string() << "\n";
   }

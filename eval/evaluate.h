@@ -1,7 +1,8 @@
 // The evaluation of a trained run on one side of its split, as `affctx eval` runs it: every frame through the
 // Predictor (the config's preprocessing, the network and its zoomed second pass), scored against the full-
 // resolution ground truth (weighted F-measure, and the ranked one for ranked variants), written as DIR/eval/
-// (eval/report.h), with progress on `log`.
+// (eval/report.h), with progress on `log`. For a class-aware model (model.detector: classes) also the detection
+// accuracy (eval/detection_accuracy.h): DIR/eval/detection_accuracy.csv and scores.json's "detection_accuracy".
 #pragma once
 
 #include <filesystem>

@@ -11,10 +11,17 @@
 
 #include "datasets/atomic_file.h"
 #include "datasets/frame_io.h"
+#include "datasets/umd_format.h"
 #include "eval/protocol.h"
 #include "eval/report.h"
 
 namespace affctx::eval {
+namespace {
+
+// A class-aware model's category index (layers' kNumObjectCategories = the datasets' 17, in the same order).
+const std::string& category_name(int category) { return datasets::umd_categories().at(category).name; }
+
+}  // namespace
 
 nlohmann::json prediction_to_json(const train::Prediction& prediction, const PredictionSource& source) {
   nlohmann::json j;
@@ -32,6 +39,10 @@ nlohmann::json prediction_to_json(const train::Prediction& prediction, const Pre
   for (const train::PredictedObject& object : prediction.objects) {
     nlohmann::json d;
     d["box"] = {object.box[0], object.box[1], object.box[2], object.box[3]};
+    if (object.category >= 0) {
+      d["class"] = category_name(object.category);
+      d["score"] = object.objectness;
+    }
     d["objectness"] = object.objectness;
     d["zoomed"] = object.zoomed;
     nlohmann::json affordances = nlohmann::json::object();
@@ -54,7 +65,13 @@ std::vector<train::PredictedObject> objects_from_json(const nlohmann::json& j, c
       const auto box = d.at("box").get<std::vector<float>>();
       if (box.size() != 4) throw std::runtime_error("a box needs 4 numbers");
       object.box = {box[0], box[1], box[2], box[3]};
-      object.objectness = d.at("objectness").get<float>();
+      object.objectness = d.contains("objectness") ? d["objectness"].get<float>() : d.at("score").get<float>();
+      if (d.contains("class")) {
+        const std::string name = d["class"].get<std::string>();
+        object.category = datasets::category_index(name);
+        if (object.category < 0)
+          throw std::runtime_error(what + ": class \"" + name + "\" is not one of the 17 UMD categories");
+      }
       object.zoomed = d.value("zoomed", false);
       for (int a = 0; a < kNumAffordances; ++a) {
         const auto& entry = d.at("affordances").at(std::string(affordance_keys()[a]));
@@ -100,7 +117,9 @@ cv::Mat render_prediction(const cv::Mat& bgr, const train::Prediction& predictio
     const cv::Point p2(static_cast<int>(std::lround(b[2])), static_cast<int>(std::lround(b[3])));
     cv::rectangle(out, p1, p2, cv::Scalar(255, 255, 255), 1);
     std::ostringstream text;
-    text << "#" << i + 1 << " " << std::fixed << std::setprecision(2) << prediction.objects[i].objectness;
+    text << "#" << i + 1 << " ";
+    if (prediction.objects[i].category >= 0) text << category_name(prediction.objects[i].category) << " ";
+    text << std::fixed << std::setprecision(2) << prediction.objects[i].objectness;
     const cv::Point at(p1.x, std::max(static_cast<int>(14 * scale), p1.y - 4));
     cv::putText(out, text.str(), at, cv::FONT_HERSHEY_SIMPLEX, 0.45 * scale, cv::Scalar(0, 0, 0), 3);
     cv::putText(out, text.str(), at, cv::FONT_HERSHEY_SIMPLEX, 0.45 * scale, cv::Scalar(255, 255, 255), 1);
@@ -110,8 +129,9 @@ cv::Mat render_prediction(const cv::Mat& bgr, const train::Prediction& predictio
 
 std::string describe_object(const train::PredictedObject& object, int rank) {
   std::ostringstream line;
-  line << "#" << rank << " box [" << std::lround(object.box[0]) << " " << std::lround(object.box[1]) << " "
-       << std::lround(object.box[2]) << " " << std::lround(object.box[3]) << "] objectness " << std::fixed
+  line << "#" << rank << (object.category >= 0 ? " " + category_name(object.category) : std::string()) << " box ["
+       << std::lround(object.box[0]) << " " << std::lround(object.box[1]) << " " << std::lround(object.box[2]) << " "
+       << std::lround(object.box[3]) << "] " << (object.category >= 0 ? "score " : "objectness ") << std::fixed
        << std::setprecision(3) << object.objectness << ":";
   bool any = false;
   for (int a = 0; a < kNumAffordances; ++a) {

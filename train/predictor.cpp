@@ -99,6 +99,7 @@ Prediction Predictor::predict(const cv::Mat& bgr, const cv::Mat& depth, const st
     PredictedObject object;
     object.box = maps.detections[i].box;
     object.objectness = maps.detections[i].score;
+    object.category = maps.detections[i].category;
     object.zoomed = i >= first_pass;
     count_affordances(maps.label, maps.probability, object);
     out.objects.push_back(object);

@@ -1,8 +1,8 @@
 // A trained AffContext as a function of one RGB-D frame. Loads a run (or weights + config) once, then maps a
-// colour image and its depth, of any size, to the objects found (box, objectness, what each affordance covers
-// inside the box), the full-image label map and the seven probability maps: the preprocessing of the config
-// (depth in the blue channel, its depth mode and sizes), the network, and the config's zoomed second pass
-// (eval.zoom). Used by `affctx eval`, `affctx infer` and the arm.
+// colour image and its depth, of any size, to the objects found (box, score, a class-aware model's category, what
+// each affordance covers inside the box), the full-image label map and the seven probability maps: the config's
+// preprocessing (depth in the blue channel, its depth mode and sizes), the network, and the config's zoomed
+// second pass (eval.zoom). Used by `affctx eval`, `affctx infer` and the arm.
 #pragma once
 
 #include <array>
@@ -20,7 +20,10 @@ namespace affctx::train {
 // One detected object, in the frame's own pixels.
 struct PredictedObject {
   Box box{};               // x1, y1, x2, y2, corners inclusive (layers/boxes.h)
+  // The detection's score, which ranks the objects: the objectness, or for a class-aware model
+  // (model.detector: classes) the probability of `category`.
   float objectness = 0;
+  int category = -1;       // a class-aware model's category (datasets::umd_categories() index); -1: objectness
   std::array<int, kNumAffordances> pixels{};             // label-map pixels of affordance id a+1 inside the box
   std::array<float, kNumAffordances> mean_probability{};  // its mean probability over those pixels (0: none)
   bool zoomed = false;     // found by the zoomed second pass

@@ -34,6 +34,7 @@ std::vector<datasets::SampleRef> order_of_epoch(const datasets::UmdDataset& data
 GroundTruth ground_truth_of(const datasets::UmdSample& s) {
   GroundTruth gt;
   gt.box = {s.box[0], s.box[1], s.box[2] - 1.0f, s.box[3] - 1.0f};
+  gt.category = s.category_index;
   gt.attributes = s.attributes;
   gt.label = s.label;
   gt.ranks = s.ranks;
@@ -54,6 +55,10 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
   data_options.side = datasets::Side::kTrain;
   datasets::UmdDataset data(data_options);
   if (data.size() == 0) throw std::runtime_error("train: the training side of the split has no frames (" + data.root() + ")");
+  if (ex.model.class_aware() && (data_options.split.name == "category" || data_options.split.name == "novel"))
+    log << "warning: model.detector: classes on the " << data_options.split.name << " split: the test side's "
+        << "categories are never trained, so its detections cannot have the right class (AffNet's configs use "
+        << "data.split: instance)\n";
   const int64_t per_epoch = static_cast<int64_t>(datasets::epoch_order(data, nullptr).size());
   const int64_t total = ex.solver.iterations > 0 ? ex.solver.iterations : per_epoch * ex.solver.epochs;
 
