@@ -117,6 +117,24 @@ TEST(Experiment, TheFourAblationConfigsDifferOnlyInAttentionAndAttribute) {
   }
 }
 
+TEST(Experiment, TheAffNetConfigsAreObjWiseWithClassesOnTheInstanceSplit) {
+  for (const std::string suffix : {"", "_cpu"}) {
+    SCOPED_TRACE("scale suffix '" + suffix + "'");
+    const Experiment affnet = load_experiment(kConfigs / ("affnet" + suffix + ".yaml"));
+    const Experiment obj_wise = load_experiment(kConfigs / ("obj_wise" + suffix + ".yaml"));
+    EXPECT_EQ(affnet.model.detector, "classes");
+    EXPECT_EQ(obj_wise.model.detector, "objectness");
+    EXPECT_EQ(affnet.model.variant_name(), "AffNet");
+    EXPECT_EQ(affnet.data.split.name, "instance");
+    YAML::Node a = YAML::Load(affnet.resolved_yaml), b = YAML::Load(obj_wise.resolved_yaml);
+    for (YAML::Node* tree : {&a, &b}) {
+      (*tree)["model"].remove("detector");
+      (*tree)["data"].remove("split");
+    }
+    EXPECT_EQ(YAML::Dump(a), YAML::Dump(b)) << "AffNet is Obj-wise with classes on the instance split";
+  }
+}
+
 TEST(Experiment, SetOverridesAsAffctxTrainPassesThem) {
   // `affctx train --config C --out DIR --set solver.lr=0.0005` loads C with {"solver.lr=0.0005", "output_dir=DIR"}.
   const Experiment ex =
