@@ -63,6 +63,12 @@ class Builder {
     tcp_to(at + o.lift_height * kUp, "lift");
     return *this;
   }
+  // The tool tasks' start: the grasp, or nothing when a plan's pick has put the tool in the hand already.
+  Builder& take_tool(const Eigen::Vector3d& at, const PrimitiveOptions& o) {
+    if (!o.tool_in_hand) return grasp(at, o);
+    primitive_.gripper_at_start = GripperState::closed;
+    return *this;
+  }
   Primitive build() { return std::move(primitive_); }
 
  private:
@@ -118,7 +124,7 @@ Primitive pound(const Eigen::Isometry3d& grasp, const Eigen::Vector3d& pound_poi
   check_point(pound_point, "pound point");
   check_point(target, "target");
   Builder b("pound", grasp.linear(), point_in_tcp(grasp, pound_point));
-  b.grasp(grasp.translation(), o);
+  b.take_tool(grasp.translation(), o);
   const Eigen::Vector3d above = target + o.strike_height * kUp;
   b.to(above, "above target");
   for (int s = 1; s <= o.strikes; ++s)
@@ -137,7 +143,7 @@ Primitive cut(const Eigen::Isometry3d& grasp, const Eigen::Vector3d& edge_midpoi
     throw std::invalid_argument("cut: the edge direction has no horizontal part (a vertical or unknown edge)");
   along.normalize();
   Builder b("cut", grasp.linear(), point_in_tcp(grasp, edge_midpoint));
-  b.grasp(grasp.translation(), o);
+  b.take_tool(grasp.translation(), o);
   for (int s = 1; s <= o.slices; ++s) {
     const double sign = s % 2 == 1 ? 1.0 : -1.0;  // back and forth
     const Eigen::Vector3d start = target - sign * 0.5 * o.slice_length * along;
@@ -164,7 +170,7 @@ Primitive scoop(const Eigen::Isometry3d& grasp, const Eigen::Vector3d& scoop_poi
   drag.z() = 0;
   drag = drag.norm() > 1e-6 ? drag.normalized() : Eigen::Vector3d::UnitX();
   Builder b("scoop", grasp.linear(), point_in_tcp(grasp, scoop_point));
-  b.grasp(grasp.translation(), o);
+  b.take_tool(grasp.translation(), o);
   const Eigen::Vector3d in = source - o.scoop_depth * kUp;
   const Eigen::Vector3d dragged = in + o.scoop_drag * drag;
   b.to(source + o.tool_clearance * kUp, "above source")

@@ -29,6 +29,9 @@ struct PrimitiveOptions {
   double tool_clearance = 0.05;   // m: a cut's or scoop's functional point above its target before going down
   double scoop_depth = 0.02;      // m: how far the scoop point goes below the beans' surface
   double scoop_drag = 0.05;       // m: how far it drags through them (along the tool axis, away from the hand)
+  // pound, cut, scoop: the tool is in the hand already (a plan's pick came first), so they start with the gripper
+  // closed at the grasp and have no grasp waypoints of their own.
+  bool tool_in_hand = false;
 };
 
 struct Contact {
