@@ -11,6 +11,7 @@
 #include <sstream>
 
 
+#include "apps/arm_frame.h"
 #include "apps/command.h"
 #include "arm/act.h"
 #include "arm/driver.h"
@@ -32,21 +33,7 @@ struct ActArgs {
   std::vector<std::string> set;
 };
 
-Eigen::Vector3d parse_point(const std::string& text, const std::string& option) {
-  std::istringstream in(text);
-  Eigen::Vector3d p;
-  char c1 = 0, c2 = 0;
-  if (!(in >> p.x() >> c1 >> p.y() >> c2 >> p.z()) || c1 != ',' || c2 != ',' || !p.allFinite() || !(in >> std::ws).eof())
-    throw std::invalid_argument(option + " " + text + ": expected x,y,z in metres in the base frame (e.g. 0.5,0.2,0.05)");
-  return p;
-}
-
 void run_act(const ActArgs& args) {
-  const train::ModelSource source{args.run, args.config, args.weights};
-  const bool has_model = !args.run.empty() || !args.weights.empty() || !args.config.empty();
-  if (args.inference.empty() != has_model)
-    throw std::invalid_argument("act: give one of --run DIR, --weights W.h5 with --config C.yaml, or --inference DIR");
-  if (has_model) source.check("act");
   arm::ActRequest request;
   request.task = arm::parse_task(args.task);
   if (!args.target.empty()) request.target = parse_point(args.target, "--target");
@@ -55,48 +42,16 @@ void run_act(const ActArgs& args) {
     throw std::invalid_argument(std::string("act: --do ") + args.task + " needs --target x,y,z (base frame, metres)");
   const arm::ActConfig config = args.arm_config.empty() ? arm::ActConfig{} : arm::load_act_config(args.arm_config);
   const std::string config_name = args.arm_config.empty() ? std::string("the built-in arm config") : args.arm_config;
+  const ArmFrame frame = load_arm_frame({args.rgb, args.depth, args.scene, args.no_scene}, config, config_name, "act");
+  const datasets::RgbdImage& image = frame.image;
+  const arm::Camera& camera = frame.camera;
 
-  const std::string depth = args.depth.empty() ? datasets::beside_rgb(args.rgb, "_depth.png") : args.depth;
-  if (depth.empty())
-    throw std::invalid_argument("act: --depth F.png is required (only UMD-named <stem>_rgb.jpg find their depth)");
-  const datasets::RgbdImage image = datasets::read_rgbd(args.rgb, depth);
-
-  // The camera: the frame's own scene JSON when it has one (the 3D synthetic world), else the arm config's.
-  arm::Camera camera = config.camera;
-  std::string scene = args.scene;
-  if (!scene.empty() && !fs::exists(scene)) throw std::runtime_error(scene + ": no such scene file");
-  if (scene.empty() && !args.no_scene) {
-    const std::string beside = datasets::beside_rgb(args.rgb, "_scene.json");
-    if (!beside.empty() && fs::exists(beside)) scene = beside;
-  }
-  const std::string camera_source = scene.empty() ? config_name : scene;
-  if (!scene.empty()) {
-    std::ifstream in(scene);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(scene + ": " + e.what());
-    }
-    camera = arm::camera_from_scene(j, config.act.world_from_base);
-  }
-  std::cout << "camera: from " << camera_source << (scene.empty() ? "" : " (the base placed by act.world_from_base)")
-            << "\n";
-
-  auto t0 = std::chrono::steady_clock::now();
-  train::Prediction prediction;
   std::string weights;
-  if (!args.inference.empty()) {
-    prediction = eval::read_prediction(args.inference, image.bgr.size());
-    weights = args.inference;
-  } else {
-    train::PredictorOptions options;
-    options.overrides = args.set;
-    const train::Predictor predictor = train::Predictor::from_source(source, "act", options);
-    weights = predictor.weights().string();
-    t0 = std::chrono::steady_clock::now();  // the frame's time, without loading the model
-    prediction = predictor.predict(image.bgr, image.depth, args.rgb);
-  }
+  const train::Prediction prediction =
+      predict_frame({args.run, args.config, args.weights}, args.inference, args.set, frame, "act", &weights);
+  // The frame's time: its inference, then the chain from here (not loading the model).
+  const auto t0 = std::chrono::steady_clock::now() - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                         std::chrono::duration<double>(prediction.seconds));
   const arm::ActOutcome outcome =
       arm::act_on_frame(prediction, image.depth, camera, request, config, config.arm.ready);
 
@@ -116,9 +71,9 @@ void run_act(const ActArgs& args) {
 
   fs::create_directories(args.out);
   eval::write_prediction(fs::path(args.out) / "inference", prediction, image.bgr,
-                         {args.rgb, depth, weights}, false);
+                         {args.rgb, frame.depth, weights}, false);
   nlohmann::json summary = arm::outcome_to_json(outcome, prediction, request);
-  summary["camera_source"] = camera_source;
+  summary["camera_source"] = frame.camera_source;
   if (outcome.ok) summary["execution"] = {{"ok", executed.ok}, {"error", executed.error}};
   summary["timing"]["total_s"] = seconds;
   write_file_atomically(fs::path(args.out) / "act.json", summary.dump(1) + "\n");

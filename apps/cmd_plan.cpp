@@ -1,0 +1,304 @@
+// affctx plan: a frame to a PDDL plan (and, with --execute, to arm motions), or the planner alone on PDDL files.
+//   affctx plan --run R --rgb F.jpg [--depth F.png] --goal G [--detections D.json | --detector-run R2]
+//               [--state S.json] [--peg|--string|--beans x,y,z] [--planner builtin|fast-downward|auto]
+//               [--search astar|greedy|...] [--execute sim|trajectory] [--arm A.yaml] [--out DIR]
+//   affctx plan --domain D.pddl --problem P.pddl [--planner ...] [--search ...] [--out plan.txt]
+// Frame mode: inference, each detection's geometry, the association with a class-aware detector, the kept state
+// merged in, the problem, the plan (validated), the kept state after it; writes DIR/domain.pddl, problem.pddl,
+// plan.txt, state.json (and --state S.json), plan.json, plan.png, inference/, and with --execute trajectory.jsonl.
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include <unistd.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "apps/arm_frame.h"
+#include "apps/command.h"
+#include "arm/association.h"
+#include "arm/kinematics.h"
+#include "arm/plan_execution.h"
+#include "arm/state_keeper.h"
+#include "arm/symbolic_scene.h"
+#include "arm/task_planning.h"
+#include "datasets/atomic_file.h"
+#include "eval/prediction_io.h"
+
+namespace affctx::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PlanArgs {
+  // model and frame
+  std::string run, weights, config, inference, arm_config, out;
+  ArmFrameArgs frame;
+  std::vector<std::string> set;
+  // symbolic
+  std::string goal, detections, detector_run, state;
+  std::vector<std::string> pegs, strings, beans;
+  double match_iou = 0.5, match_size_ratio = 2.0, match_distance = 0.05;
+  int min_pixels = -1;  // -1: the arm config's act.min_pixels
+  // planner
+  std::string domain, problem, planner = "builtin", search = "astar", execute;
+  double max_seconds = 60;
+};
+
+arm::PlannerOptions planner_options(const PlanArgs& args, const fs::path& work_dir) {
+  arm::PlannerOptions o;
+  o.kind = arm::parse_planner(args.planner);
+  o.search.algorithm = pddl::parse_algorithm(args.search);
+  o.search.max_seconds = args.max_seconds;
+  o.optimal = pddl::is_optimal(o.search.algorithm);
+  o.work_dir = work_dir;
+  return o;
+}
+
+void print_result(const arm::PlanningResult& r) {
+  std::cout << r.search.planner << ": " << pddl::status_name(r.search.status);
+  if (r.ground_actions) std::cout << ", " << r.ground_facts << " facts, " << r.ground_actions << " ground actions";
+  std::cout << ", " << r.search.expanded << " expanded, " << r.search.seconds * 1000 << " ms\n";
+  if (r.search.status != pddl::SearchStatus::kSolved) {
+    std::cout << (r.search.status == pddl::SearchStatus::kUnsolvable ? "unsolvable" : "no plan (search limit)")
+              << (r.search.message.empty() ? "" : ": " + r.search.message) << "\n";
+    return;
+  }
+  for (const auto& step : r.search.plan.steps) std::cout << "  " << step.text() << "\n";
+  std::cout << "cost " << r.search.plan.cost() << " (validated)\n";
+}
+
+// Planner alone on PDDL files.
+void run_files(const PlanArgs& args) {
+  const pddl::Domain domain = pddl::read_domain(args.domain);
+  const pddl::Problem problem = pddl::read_problem(args.problem, domain);
+  const fs::path work = args.out.empty() ? fs::temp_directory_path() / ("affctx-plan-" + std::to_string(getpid()))
+                                         : fs::path(args.out).parent_path();
+  if (!work.empty()) fs::create_directories(work);
+  const arm::PlanningResult r = arm::plan_problem(domain, problem, args.domain, args.problem, planner_options(args, work.empty() ? "." : work));
+  print_result(r);
+  if (r.search.status == pddl::SearchStatus::kSolved && !args.out.empty()) {
+    write_file_atomically(args.out, pddl::to_ipc(r.search.plan));
+    std::cout << "plan -> " << args.out << "\n";
+  }
+  if (r.search.status != pddl::SearchStatus::kSolved) throw std::runtime_error("plan: no plan");
+}
+
+cv::Mat render_plan(const cv::Mat& bgr, const train::Prediction& prediction, const arm::SymbolicScene& scene,
+                    const std::vector<std::string>& lines, const arm::Camera& camera,
+                    const std::vector<Eigen::Vector3d>& tcp_path) {
+  cv::Mat image = eval::render_prediction(bgr, prediction);
+  for (const auto& o : scene.objects) {
+    if (o.detection < 0 || o.detection >= static_cast<int>(prediction.objects.size())) continue;
+    const Box& b = prediction.objects[o.detection].box;
+    cv::putText(image, o.name, {static_cast<int>(b[0]), std::max(12, static_cast<int>(b[3]) + 14)},
+                cv::FONT_HERSHEY_SIMPLEX, 0.45, {255, 255, 255}, 1, cv::LINE_AA);
+  }
+  std::vector<cv::Point> path;
+  for (const auto& p : tcp_path)
+    if (auto uv = camera.project_from_base(p)) path.emplace_back(static_cast<int>(uv->x()), static_cast<int>(uv->y()));
+  if (path.size() >= 2) cv::polylines(image, path, false, {0, 255, 255}, 1, cv::LINE_AA);
+  int y = 16;
+  for (const auto& line : lines) {
+    cv::putText(image, line, {6, y}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 3, cv::LINE_AA);
+    cv::putText(image, line, {6, y}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {255, 255, 255}, 1, cv::LINE_AA);
+    y += 16;
+  }
+  return image;
+}
+
+void run_frame(const PlanArgs& args) {
+  if (args.goal.empty()) throw std::invalid_argument("plan: --goal is required with a frame (e.g. --goal \"in knife bowl\")");
+  if (!args.execute.empty() && args.execute != "sim" && args.execute != "trajectory")
+    throw std::invalid_argument("plan: --execute is sim or trajectory, not '" + args.execute + "'");
+  const fs::path out = args.out.empty() ? fs::path("plan") : fs::path(args.out);
+  const arm::ActConfig config = args.arm_config.empty() ? arm::ActConfig{} : arm::load_act_config(args.arm_config);
+  const std::string config_name = args.arm_config.empty() ? std::string("the built-in arm config") : args.arm_config;
+  const ArmFrame frame = load_arm_frame(args.frame, config, config_name, "plan");
+  std::string weights;
+  const train::Prediction prediction =
+      predict_frame({args.run, args.config, args.weights}, args.inference, args.set, frame, "plan", &weights);
+  fs::create_directories(out);
+  eval::write_prediction(out / "inference", prediction, frame.image.bgr, {frame.rgb, frame.depth, weights}, false);
+
+  // Geometry of every detection: positions for the state keeper, targets for execution.
+  std::map<int, arm::ObjectGeometry> geometry;
+  std::vector<std::optional<Eigen::Vector3d>> positions;
+  for (size_t i = 0; i < prediction.objects.size(); ++i) {
+    const arm::ObjectGeometry g = arm::object_geometry(
+        {box_pixels(prediction.objects[i].box, prediction.label.cols, prediction.label.rows)}, prediction.label,
+        frame.image.depth, frame.camera, config.act.geometry);
+    positions.push_back(g.object_points > 0 ? std::optional<Eigen::Vector3d>(g.object_centroid) : std::nullopt);
+    geometry.emplace(static_cast<int>(i), g);
+  }
+
+  // Classes from a class-aware detector, by association.
+  std::vector<std::string> categories;
+  if (!args.detections.empty() || !args.detector_run.empty()) {
+    if (!args.detections.empty() && !args.detector_run.empty())
+      throw std::invalid_argument("plan: give --detections or --detector-run, not both");
+    std::vector<arm::ClassDetection> classes;
+    if (!args.detections.empty()) {
+      classes = arm::read_class_detections(args.detections);
+    } else {
+      const train::Predictor detector = train::Predictor::from_run(args.detector_run);
+      if (detector.model().config().detector != "classes")
+        throw std::invalid_argument("plan: --detector-run " + args.detector_run + " is not a class-aware model "
+                                    "(model.detector: classes)");
+      const train::Prediction detected = detector.predict(frame.image.bgr, frame.image.depth, frame.rgb);
+      for (const auto& o : detected.objects)
+        classes.push_back({datasets::umd_categories().at(o.category).name, o.box, o.objectness});
+    }
+    std::vector<Box> boxes;
+    for (const auto& o : prediction.objects) boxes.push_back(o.box);
+    const arm::Association association = arm::associate(boxes, classes, {args.match_iou, args.match_size_ratio, 0.5});
+    categories.assign(prediction.objects.size(), "");
+    for (size_t i = 0; i < prediction.objects.size(); ++i)
+      if (association.class_of_object[i] >= 0) categories[i] = classes[association.class_of_object[i]].category;
+    for (int i : association.unmatched_objects)
+      std::cout << "association: detection #" << i + 1 << " has no class box (IoU >= " << args.match_iou << ")\n";
+    for (int k : association.unmatched_classes)
+      std::cout << "association: class box " << k + 1 << " (" << classes[k].category << ", score " << classes[k].score
+                << ") matches no affordance detection\n";
+  }
+
+  arm::SceneOptions scene_options;
+  scene_options.min_pixels = args.min_pixels >= 0 ? args.min_pixels : config.act.min_pixels;
+  arm::SymbolicScene scene = arm::scene_from_prediction(prediction, categories, positions, scene_options);
+  for (const auto& p : args.pegs) arm::add_prop(scene, "peg", parse_point(p, "--peg"));
+  for (const auto& p : args.strings) arm::add_prop(scene, "string", parse_point(p, "--string"));
+  for (const auto& p : args.beans) arm::add_prop(scene, "beans", parse_point(p, "--beans"));
+  if (!args.state.empty() && fs::exists(args.state)) {
+    arm::MergeOptions merge;
+    merge.match_distance = args.match_distance;
+    arm::MergeResult merged = arm::merge_kept_state(scene, arm::load_kept_state(args.state), merge);
+    for (const auto& line : merged.report) std::cout << "state keeper: " << line << "\n";
+    scene = std::move(merged.scene);
+  }
+
+  const std::string goal = arm::goal_to_pddl(args.goal, scene);
+  const std::string problem_text = arm::problem_pddl(scene, goal);
+  write_file_atomically(out / "domain.pddl", arm::affordance_domain_text());
+  write_file_atomically(out / "problem.pddl", problem_text);
+  const pddl::Problem problem = pddl::parse_problem(problem_text, arm::affordance_domain(), (out / "problem.pddl").string());
+  std::cout << "objects:";
+  for (const auto& o : scene.objects) std::cout << " " << o.name << (o.detection < 0 ? " (kept)" : "");
+  std::cout << "\ngoal: " << goal << "\n";
+
+  const arm::PlanningResult r = arm::plan_problem(arm::affordance_domain(), problem, out / "domain.pddl",
+                                                  out / "problem.pddl", planner_options(args, out));
+  print_result(r);
+  nlohmann::json summary;
+  summary["format"] = "affctx-plan-1";
+  summary["goal"] = goal;
+  summary["planner"] = r.search.planner;
+  summary["status"] = pddl::status_name(r.search.status);
+  summary["search_ms"] = r.search.seconds * 1000;
+  summary["expanded"] = r.search.expanded;
+  summary["plan"] = nlohmann::json::array();
+  std::vector<std::string> lines{"goal: " + args.goal};
+  if (r.search.status != pddl::SearchStatus::kSolved) {
+    lines.push_back(pddl::status_name(r.search.status));
+    write_file_atomically(out / "plan.json", summary.dump(1) + "\n");
+    datasets::write_image_atomically(out / "plan.png", render_plan(frame.image.bgr, prediction, scene, lines,
+                                                                   frame.camera, {}));
+    throw std::runtime_error("plan: " + std::string(r.search.status == pddl::SearchStatus::kUnsolvable
+                                                        ? "the goal is unsolvable from this state"
+                                                        : "no plan within the search limit") +
+                             (r.search.message.empty() ? "" : ": " + r.search.message) + " (see " +
+                             (out / "problem.pddl").string() + ")");
+  }
+  write_file_atomically(out / "plan.txt", pddl::to_ipc(r.search.plan));
+  for (const auto& step : r.search.plan.steps) {
+    summary["plan"].push_back(step.text());
+    lines.push_back(step.text());
+  }
+
+  // Execution through the primitives.
+  std::map<std::string, arm::MovedObject> moved;
+  std::vector<Eigen::Vector3d> tcp_path;
+  std::string failure;
+  if (!args.execute.empty()) {
+    std::unique_ptr<arm::ArmDriver> driver;
+    if (args.execute == "sim") driver = std::make_unique<arm::SimulatedArm>(config.arm, config.arm.ready);
+    else driver = std::make_unique<arm::TrajectoryWriter>(config.arm, out / "trajectory.jsonl", config.arm.ready);
+    const arm::PlanExecution run =
+        arm::execute_plan(r.search.plan, scene, geometry, config, config.arm.ready, driver.get());
+    nlohmann::json steps = nlohmann::json::array();
+    for (const auto& s : run.steps)
+      steps.push_back({{"step", s.step.text()}, {"ok", s.ok}, {"stage", s.stage}, {"message", s.message},
+                       {"waypoints", s.primitive.waypoints.size()}, {"samples", s.path.trajectory.samples.size()}});
+    summary["execution"] = {{"mode", args.execute}, {"ok", run.ok}, {"message", run.message}, {"steps", steps}};
+    for (const auto& sample : run.trajectory().samples) tcp_path.push_back(arm::forward_kinematics(config.arm, sample.q).translation());
+    moved = run.moved;
+    failure = run.message;
+    std::cout << "execute (" << args.execute << "): " << (run.ok ? "all " + std::to_string(run.steps.size()) + " steps done"
+                                                                  : run.message) << "\n";
+  }
+  datasets::write_image_atomically(out / "plan.png",
+                                   render_plan(frame.image.bgr, prediction, scene, lines, frame.camera, tcp_path));
+
+  // The kept state: the plan's terminal facts; positions from execution where it ran.
+  const arm::KeptState kept = arm::keep_state(scene, r.validation.final_state, moved);
+  arm::save_kept_state(out / "state.json", kept);
+  if (!args.state.empty()) arm::save_kept_state(args.state, kept);
+  write_file_atomically(out / "plan.json", summary.dump(1) + "\n");
+  std::cout << "plan -> " << (out / "plan.txt").string() << ", state -> "
+            << (args.state.empty() ? (out / "state.json").string() : args.state) << "\n";
+  if (!failure.empty()) throw std::runtime_error("plan: execution stopped: " + failure);
+}
+
+Registration plan_command("plan", "Detections to a PDDL plan (and arm motions), or the planner alone on PDDL files",
+                          [](CLI::App& sub) {
+  auto args = std::make_shared<PlanArgs>();
+  sub.add_option("--run", args->run, "training run folder (the affordance detector)");
+  sub.add_option("--weights", args->weights, "weights file (with --config)");
+  sub.add_option("--config", args->config, "experiment config (with --weights)");
+  sub.add_option("--inference", args->inference, "an `affctx infer` folder instead of a model");
+  sub.add_option("--rgb", args->frame.rgb, "colour image");
+  sub.add_option("--depth", args->frame.depth, "its depth map (default: <stem>_depth.png beside it)");
+  sub.add_option("--scene", args->frame.scene, "a scene JSON for the camera (default: <stem>_scene.json beside it)");
+  sub.add_flag("--no-scene", args->frame.no_scene, "take the camera from --arm even when a scene JSON is beside it");
+  sub.add_option("--arm", args->arm_config, "arm, camera and act config (default: built in)");
+  sub.add_option("--set", args->set, "override a key of the run's config (repeatable)");
+  sub.add_option("--goal", args->goal, "in X C | on X S | held X | on-table X | pound P [T] | cut S [T] | scoop B [T], "
+                                       "joined by ',' or 'and'; ?x for any object; or a PDDL goal \"(...)\"");
+  sub.add_option("--detections", args->detections, "a class-aware detector's boxes, JSON [{class, box, score}]");
+  sub.add_option("--detector-run", args->detector_run, "a class-aware run (model.detector: classes) to run on the frame");
+  sub.add_option("--match-iou", args->match_iou, "association: minimum IoU")->capture_default_str();
+  sub.add_option("--match-size-ratio", args->match_size_ratio, "association: largest area ratio")->capture_default_str();
+  sub.add_option("--min-pixels", args->min_pixels, "pixels of an affordance inside a box for it to be present (default: "
+                                                   "the arm config's act.min_pixels, 50)");
+  sub.add_option("--state", args->state, "the kept state: merged in when it exists, written after the plan");
+  sub.add_option("--match-distance", args->match_distance, "state keeper: metres within which a detection is a kept "
+                                                           "object")->capture_default_str();
+  sub.add_option("--peg", args->pegs, "a peg at x,y,z (base frame, m; repeatable)");
+  sub.add_option("--string", args->strings, "a string at x,y,z (repeatable)");
+  sub.add_option("--beans", args->beans, "beans at x,y,z (repeatable)");
+  sub.add_option("--domain", args->domain, "planner alone: a domain file (with --problem)");
+  sub.add_option("--problem", args->problem, "planner alone: a problem file");
+  sub.add_option("--planner", args->planner, "builtin | fast-downward | auto (Fast Downward when on PATH)")
+      ->capture_default_str();
+  sub.add_option("--search", args->search, "built-in search: astar (h_max, optimal) | astar-blind | greedy (h_FF) | "
+                                           "greedy-add; Fast Downward: astar(blind()) when optimal, else lama-first")
+      ->capture_default_str();
+  sub.add_option("--max-seconds", args->max_seconds, "built-in search time limit")->capture_default_str();
+  sub.add_option("--execute", args->execute, "sim (the simulated arm) | trajectory (write trajectory.jsonl)");
+  sub.add_option("--out", args->out, "output folder (frame mode, default plan/) or plan file (planner alone)");
+  sub.callback([args] {
+    const bool files = !args->domain.empty() || !args->problem.empty();
+    if (files) {
+      if (args->domain.empty() || args->problem.empty())
+        throw std::invalid_argument("plan: the planner alone needs both --domain and --problem");
+      if (!args->frame.rgb.empty()) throw std::invalid_argument("plan: give a frame (--rgb) or PDDL files, not both");
+      run_files(*args);
+    } else {
+      if (args->frame.rgb.empty()) throw std::invalid_argument("plan: give --rgb F.jpg (a frame) or --domain and --problem");
+      run_frame(*args);
+    }
+  });
+});
+
+}  // namespace
+}  // namespace affctx::apps

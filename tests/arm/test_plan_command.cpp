@@ -1,0 +1,131 @@
+// `affctx plan` as a user runs it: a rendered knife frame of the 3D world (its ground-truth labels as the
+// prediction, a class box from a hand-written detector file) to a plan executed on the simulated arm, a second
+// call through the kept state, an unsolvable goal, and the planner alone on the files the first call wrote.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "datasets/preprocess.h"
+#include "datasets/synth.h"
+#include "eval/prediction_io.h"
+#include "tests/run_affctx.h"
+
+namespace affctx::arm {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Frame {
+  fs::path dir, rgb, inference, classes;
+};
+
+Frame write_frame(const std::string& name) {
+  Frame f;
+  f.dir = fs::temp_directory_path() / ("affctx_plan_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(f.dir);
+  fs::create_directories(f.dir);
+  datasets::SynthOptions options;
+  options.seed = 5;
+  std::string json;
+  const datasets::RawFrame raw = datasets::synth_frame(options, "knife", 1, 2, &json);
+  f.rgb = f.dir / "knife_01_00000002_rgb.jpg";
+  cv::imwrite(f.rgb.string(), raw.bgr);
+  cv::imwrite((f.dir / "knife_01_00000002_depth.png").string(), raw.depth);
+  std::ofstream(f.dir / "knife_01_00000002_scene.json") << json;
+  train::Prediction truth;
+  truth.label = raw.label;
+  train::PredictedObject object;
+  const Box tight = datasets::tight_box(raw.label);
+  object.box = {tight[0] - 8, tight[1] - 8, tight[2] + 8, tight[3] + 8};
+  object.objectness = 1;
+  train::count_affordances(truth.label, {}, object);
+  truth.objects = {object};
+  f.inference = f.dir / "truth";
+  eval::write_prediction(f.inference, truth, raw.bgr, {f.rgb.string(), "", "ground truth"}, false);
+  f.classes = f.dir / "classes.json";
+  std::ofstream(f.classes) << nlohmann::json::array({{{"class", "knife"},
+                                                      {"box", {tight[0] - 4, tight[1] - 4, tight[2] + 4, tight[3] + 4}},
+                                                      {"score", 0.95}}})
+                                  .dump();
+  return f;
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(PlanCommand, PlansExecutesAndKeepsTheState) {
+  const Frame f = write_frame("chain");
+  const fs::path out = f.dir / "out", state = f.dir / "state.json";
+  const std::string base = "plan --inference " + f.inference.string() + " --rgb " + f.rgb.string() +
+                           " --detections " + f.classes.string() + " --state " + state.string();
+  const testing::Outcome r = testing::run_affctx(base + " --goal \"held knife\" --execute sim --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("(pick knife)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("cost 1 (validated)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("execute (sim): all 1 steps done"), std::string::npos) << r.output;
+  for (const char* file : {"domain.pddl", "problem.pddl", "plan.txt", "state.json", "plan.json", "plan.png",
+                           "inference/detections.json"})
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  EXPECT_EQ(read_text(out / "plan.txt"), "(pick knife)\n; cost = 1 (unit cost)\n");
+  EXPECT_NE(read_text(out / "problem.pddl").find("(has-cut knife)"), std::string::npos);
+  const nlohmann::json summary = read_json(out / "plan.json");
+  EXPECT_TRUE(summary.at("execution").at("ok").get<bool>()) << summary.dump(1);
+  const nlohmann::json kept = read_json(state);
+  EXPECT_EQ(kept.at("relations"), nlohmann::json::array({"(held knife)"}));
+
+  // The next call starts from the kept state: the knife is in the hand, so it only needs putting down.
+  const testing::Outcome next =
+      testing::run_affctx(base + " --goal \"on-table knife\" --out " + (f.dir / "next").string());
+  ASSERT_EQ(next.exit_code, 0) << next.output;
+  EXPECT_NE(next.output.find("(put-down knife)"), std::string::npos) << next.output;
+  EXPECT_EQ(read_json(state).at("relations"), nlohmann::json::array());
+
+  // The planner alone, on the files the first call wrote.
+  const fs::path plan_file = f.dir / "alone" / "plan.txt";
+  const testing::Outcome alone = testing::run_affctx("plan --domain " + (out / "domain.pddl").string() + " --problem " +
+                                                     (out / "problem.pddl").string() + " --search greedy --out " +
+                                                     plan_file.string());
+  ASSERT_EQ(alone.exit_code, 0) << alone.output;
+  EXPECT_EQ(read_text(plan_file), "(pick knife)\n; cost = 1 (unit cost)\n");
+  fs::remove_all(f.dir);
+}
+
+TEST(PlanCommand, SaysWhenItCannotPlan) {
+  const Frame f = write_frame("fail");
+  const std::string base = "plan --inference " + f.inference.string() + " --rgb " + f.rgb.string();
+  // Without class boxes the knife is object-1; it has no contain region, so nothing can go into it.
+  const testing::Outcome unsolvable = testing::run_affctx(base + " --goal \"in ?x object-1\" --out " + (f.dir / "u").string());
+  EXPECT_NE(unsolvable.exit_code, 0);
+  EXPECT_NE(unsolvable.output.find("unsolvable"), std::string::npos) << unsolvable.output;
+  EXPECT_TRUE(fs::exists(f.dir / "u" / "problem.pddl")) << "the problem is written for inspection";
+  EXPECT_FALSE(fs::exists(f.dir / "u" / "plan.txt"));
+
+  const testing::Outcome unknown = testing::run_affctx(base + " --goal \"held knife\" --out " + (f.dir / "k").string());
+  EXPECT_NE(unknown.exit_code, 0);
+  EXPECT_NE(unknown.output.find("no object 'knife' in the scene"), std::string::npos) << unknown.output;
+
+  std::ofstream(f.dir / "bad.pddl") << "(define (domain d)\n  (:predicates (p))\n  (:action a :parameters ()\n"
+                                        "   :effect (when (p) (p))))\n";
+  const testing::Outcome parse = testing::run_affctx("plan --domain " + (f.dir / "bad.pddl").string() + " --problem " +
+                                                     (f.dir / "bad.pddl").string());
+  EXPECT_NE(parse.exit_code, 0);
+  EXPECT_NE(parse.output.find((f.dir / "bad.pddl").string() + ":4:"), std::string::npos) << parse.output;
+
+  const testing::Outcome no_goal = testing::run_affctx(base + " --out " + (f.dir / "g").string());
+  EXPECT_NE(no_goal.exit_code, 0);
+  EXPECT_NE(no_goal.output.find("--goal is required"), std::string::npos) << no_goal.output;
+  fs::remove_all(f.dir);
+}
+
+}  // namespace
+}  // namespace affctx::arm
