@@ -109,10 +109,10 @@ std::string DetectionAccuracy::to_csv() const {
 std::string DetectionAccuracy::table() const {
   std::ostringstream out;
   out << std::left << std::setw(12) << "category" << std::right << std::setw(8) << "objects" << std::setw(9)
-      << "recall" << std::setw(10) << "accuracy" << std::setw(11) << "top-1 frame" << "\n";
+      << "recall" << std::setw(10) << "accuracy" << std::setw(13) << "top-1 frame" << "\n";
   const auto row = [&out](const std::string& name, const DetectionCounts& c) {
     out << std::left << std::setw(12) << name << std::right << std::setw(8) << c.objects << std::setw(9)
-        << fraction_text(c.recall(), 3) << std::setw(10) << fraction_text(c.accuracy(), 3) << std::setw(11)
+        << fraction_text(c.recall(), 3) << std::setw(10) << fraction_text(c.accuracy(), 3) << std::setw(13)
         << fraction_text(c.frame_accuracy(), 3) << "\n";
   };
   for (size_t k = 0; k < per_category_.size(); ++k)
