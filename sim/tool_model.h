@@ -66,6 +66,9 @@ double tool_sdf(const ToolModel& tool, const Vec3& p, int* part = nullptr);
 // max over the tool's points of p . direction (tool frame).
 double tool_support(const ToolModel& tool, const Vec3& direction);
 
+// The 17 UMD categories, alphabetically.
+const std::vector<std::string>& tool_categories();
+
 // Builds an instance of a category (one of the 17 UMD names) from `rng`: geometry at real-world sizes, colours
 // and materials, then the resting pose and the tool frame above. Throws std::invalid_argument for another name.
 ToolModel build_tool_model(const std::string& category, Rng& rng);
