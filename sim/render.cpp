@@ -107,13 +107,19 @@ struct PreparedPart {
   double radius;
 };
 
-struct World {
-  const Scene* scene;
-  std::vector<PreparedSolid> solids;
+// One tool of the view: its parts in world coordinates, their bounding box and its image.
+struct PreparedTool {
   std::vector<PreparedPart> parts;
-  Vec3 tool_lo, tool_hi;
-  cv::Rect tool_screen;
+  Vec3 lo, hi;
+  cv::Rect screen;
+  Pose tool_from_world;
+};
+
+struct World {
+  std::vector<PreparedSolid> solids;
+  std::vector<PreparedTool> tools;
   Vec3 eye, projector;
+  bool exact_penumbra = false;
 };
 
 struct Hit {
@@ -121,7 +127,8 @@ struct Hit {
   Vec3 point, normal;    // world
   Vec3 local;            // in the solid's or part's frame (textures move with the object)
   const Material* material = nullptr;
-  int part = -1;         // tool part index, or -1 for a solid
+  int tool = -1;         // index of the tool hit, or -1 for a solid
+  int part = -1;         // its part's index
   int solid = -1;
 };
 
@@ -219,15 +226,16 @@ bool intersect_local(const Solid& s, const Vec3& o, const Vec3& d, double t_max,
   return false;
 }
 
-// The tool's distance at a world point, and the nearest part.
-double tool_distance(const World& w, const Vec3& p, int* nearest) {
+// The tool's distance at a world point, and the nearest part; parts whose bounding sphere is farther than
+// `exact_within` give that sphere's distance.
+double tool_distance(const PreparedTool& w, const Vec3& p, int* nearest, double exact_within = 0.01) {
   double best = kInf;
   for (size_t k = 0; k < w.parts.size(); ++k) {
     const PreparedPart& q = w.parts[k];
     const double bound = (p - q.centre).norm() - q.radius;
     if (bound >= best) continue;
     // Far from a part its bounding sphere is a good enough (and much cheaper) lower bound.
-    const double d = bound > 0.01 ? bound : sdf(q.part->shape, q.part_from_world_r * p + q.part_from_world_t);
+    const double d = bound > exact_within ? bound : sdf(q.part->shape, q.part_from_world_r * p + q.part_from_world_t);
     if (d < best) {
       best = d;
       if (nearest) *nearest = static_cast<int>(k);
@@ -236,9 +244,9 @@ double tool_distance(const World& w, const Vec3& p, int* nearest) {
   return best;
 }
 
-bool trace_tool(const World& w, const Vec3& o, const Vec3& d, double t_max, double* t_hit, int* part) {
+bool trace_tool(const PreparedTool& w, const Vec3& o, const Vec3& d, double t_max, double* t_hit, int* part) {
   double t0 = 0, t1 = t_max;
-  if (w.parts.empty() || !ray_box(w.tool_lo, w.tool_hi, o, d, &t0, &t1)) return false;
+  if (w.parts.empty() || !ray_box(w.lo, w.hi, o, d, &t0, &t1)) return false;
   double t = t0;
   for (int step = 0; step < 400 && t <= t1; ++step) {
     int nearest = -1;
@@ -253,18 +261,31 @@ bool trace_tool(const World& w, const Vec3& o, const Vec3& d, double t_max, doub
   return false;
 }
 
-// How much of the lamp a point sees past the tool: 0 in its shadow, 1 in the open, soft in between.
-double tool_visibility(const World& w, const Vec3& o, const Vec3& d, double t_max, double softness) {
+// How much of the lamp a point sees past one tool: 0 in its shadow, 1 in the open, soft in between. The
+// penumbra darkens where softness * h / t < 1; a bounding sphere's distance there, much less than a long part's
+// own, casts a false ring of penumbra around the part's shadow, which exact_penumbra avoids.
+double tool_visibility(const PreparedTool& w, const Vec3& o, const Vec3& d, double t_max, double softness,
+                       bool exact_penumbra) {
   double t0 = 0, t1 = t_max;
-  if (w.parts.empty() || !ray_box(w.tool_lo, w.tool_hi, o, d, &t0, &t1)) return 1;
+  if (w.parts.empty() || !ray_box(w.lo, w.hi, o, d, &t0, &t1)) return 1;
   double t = std::max(t0, 1e-4), visible = 1;
   for (int step = 0; step < 128 && t < t1; ++step) {
-    const double h = tool_distance(w, o + t * d, nullptr);
+    const double h = tool_distance(w, o + t * d, nullptr, exact_penumbra ? std::max(0.01, t / softness) : 0.01);
     if (h < kHitEps) return 0;
     visible = std::min(visible, softness * h / t);
     t += std::clamp(h, 2e-4, 0.05);
   }
   return std::clamp(visible, 0.0, 1.0);
+}
+
+// Past all the tools: the darkest of their shadows.
+double tools_visibility(const World& w, const Vec3& o, const Vec3& d, double t_max, double softness) {
+  double visible = 1;
+  for (const PreparedTool& tool : w.tools) {
+    visible = std::min(visible, tool_visibility(tool, o, d, t_max, softness, w.exact_penumbra));
+    if (visible == 0) break;
+  }
+  return visible;
 }
 
 bool solids_block(const World& w, const Vec3& o, const Vec3& d, double t_max) {
@@ -279,7 +300,7 @@ bool solids_block(const World& w, const Vec3& o, const Vec3& d, double t_max) {
   return false;
 }
 
-Vec3 part_normal(const World& w, int k, const Vec3& p) {
+Vec3 part_normal(const PreparedTool& w, int k, const Vec3& p) {
   const PreparedPart& q = w.parts[k];
   const Vec3 local = q.part_from_world_r * p + q.part_from_world_t;
   const double h = 1e-5;
@@ -292,9 +313,9 @@ Vec3 part_normal(const World& w, int k, const Vec3& p) {
   return (q.part_from_world_r.transpose() * g).normalized();
 }
 
-cv::Rect project_box(const Scene& scene, const Vec3& lo, const Vec3& hi, int width, int height) {
-  const Pose camera_from_world = scene.world_from_camera.inverse();
-  const CameraIntrinsics& k = scene.intrinsics;
+cv::Rect project_box(const RenderView& view, const Vec3& lo, const Vec3& hi, int width, int height) {
+  const Pose camera_from_world = view.world_from_camera.inverse();
+  const CameraIntrinsics& k = view.intrinsics;
   double u0 = kInf, u1 = -kInf, v0 = kInf, v1 = -kInf;
   for (int c = 0; c < 8; ++c) {
     const Vec3 corner((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
@@ -313,16 +334,14 @@ cv::Rect project_box(const Scene& scene, const Vec3& lo, const Vec3& hi, int wid
   return cv::Rect(x0, y0, std::max(0, x1 - x0), std::max(0, y1 - y0));
 }
 
-World prepare(const Scene& scene, const FrameState& state) {
+World prepare(const RenderView& view) {
   World w;
-  w.scene = &scene;
-  const int width = scene.intrinsics.width, height = scene.intrinsics.height;
-  for (size_t k = 0; k < scene.solids.size(); ++k) {
-    const Solid& s = scene.solids[k];
+  const int width = view.intrinsics.width, height = view.intrinsics.height;
+  for (const PlacedSolid& placed : view.solids) {
+    const Solid& s = *placed.solid;
     PreparedSolid p;
     p.solid = &s;
-    const Pose world_from_local =
-        (static_cast<int>(k) == scene.turntable ? state.world_from_turntable : Pose::Identity()) * s.pose;
+    const Pose& world_from_local = placed.world_from_solid;
     p.world_from_local_r = world_from_local.linear();
     p.local_from_world_r = p.world_from_local_r.transpose();
     p.local_from_world_t = -(p.local_from_world_r * world_from_local.translation());
@@ -332,38 +351,44 @@ World prepare(const Scene& scene, const FrameState& state) {
                   : s.kind == Solid::Kind::kCylinder ? Vec3(s.radius, s.radius, s.half_height)
                                                      : Vec3::Constant(s.radius);
       const Vec3 extent = p.world_from_local_r.cwiseAbs() * half;
-      p.screen = project_box(scene, world_from_local.translation() - extent, world_from_local.translation() + extent,
+      p.screen = project_box(view, world_from_local.translation() - extent, world_from_local.translation() + extent,
                              width, height);
     } else {
       p.screen = cv::Rect(0, 0, width, height);
     }
     w.solids.push_back(p);
   }
-  w.tool_lo = Vec3::Constant(kInf);
-  w.tool_hi = Vec3::Constant(-kInf);
-  for (const ToolPart& part : scene.tool.parts) {
-    const Pose world_from_part = state.world_from_tool * part.pose;
-    PreparedPart q;
-    q.part = &part;
-    q.part_from_world_r = world_from_part.linear().transpose();
-    q.part_from_world_t = -(q.part_from_world_r * world_from_part.translation());
-    Vec3 lo, hi;
-    for (int a = 0; a < 3; ++a) {
-      const Vec3 e = Vec3::Unit(a);
-      hi[a] = support(part.shape, q.part_from_world_r * e) + world_from_part.translation()[a];
-      lo[a] = -support(part.shape, -(q.part_from_world_r * e)) + world_from_part.translation()[a];
+  for (const PlacedTool& placed : view.tools) {
+    PreparedTool tool;
+    tool.tool_from_world = placed.world_from_tool.inverse();  // once per frame, not per tool pixel
+    tool.lo = Vec3::Constant(kInf);
+    tool.hi = Vec3::Constant(-kInf);
+    for (const ToolPart& part : placed.tool->parts) {
+      const Pose world_from_part = placed.world_from_tool * part.pose;
+      PreparedPart q;
+      q.part = &part;
+      q.part_from_world_r = world_from_part.linear().transpose();
+      q.part_from_world_t = -(q.part_from_world_r * world_from_part.translation());
+      Vec3 lo, hi;
+      for (int a = 0; a < 3; ++a) {
+        const Vec3 e = Vec3::Unit(a);
+        hi[a] = support(part.shape, q.part_from_world_r * e) + world_from_part.translation()[a];
+        lo[a] = -support(part.shape, -(q.part_from_world_r * e)) + world_from_part.translation()[a];
+      }
+      q.centre = (lo + hi) / 2;
+      q.radius = (hi - lo).norm() / 2;
+      tool.lo = tool.lo.cwiseMin(lo);
+      tool.hi = tool.hi.cwiseMax(hi);
+      tool.parts.push_back(q);
     }
-    q.centre = (lo + hi) / 2;
-    q.radius = (hi - lo).norm() / 2;
-    w.tool_lo = w.tool_lo.cwiseMin(lo);
-    w.tool_hi = w.tool_hi.cwiseMax(hi);
-    w.parts.push_back(q);
+    tool.lo -= Vec3::Constant(1e-3);
+    tool.hi += Vec3::Constant(1e-3);
+    tool.screen = project_box(view, tool.lo, tool.hi, width, height);
+    w.tools.push_back(std::move(tool));
   }
-  w.tool_lo -= Vec3::Constant(1e-3);
-  w.tool_hi += Vec3::Constant(1e-3);
-  w.tool_screen = project_box(scene, w.tool_lo, w.tool_hi, width, height);
-  w.eye = scene.world_from_camera.translation();
-  w.projector = scene.world_from_camera * Vec3(kProjectorBaseline, 0, 0);
+  w.exact_penumbra = view.exact_penumbra;
+  w.eye = view.world_from_camera.translation();
+  w.projector = view.world_from_camera * Vec3(kProjectorBaseline, 0, 0);
   return w;
 }
 
@@ -380,19 +405,25 @@ Hit cast(const World& w, const Vec3& o, const Vec3& d, int u, int v) {
     hit.local = lo + t * ld;
     hit.normal = s.world_from_local_r * n;
     hit.solid = static_cast<int>(k);
+    hit.tool = -1;
     hit.part = -1;
     hit.material = n.z() > 0.5 ? &s.solid->top : &s.solid->side;
   }
-  double t;
-  int part;
-  if (w.tool_screen.contains(cv::Point(u, v)) && trace_tool(w, o, d, hit.t, &t, &part)) {
-    hit.t = t;
-    hit.part = part;
-    hit.solid = -1;
-    const PreparedPart& q = w.parts[part];
-    hit.local = q.part_from_world_r * (o + t * d) + q.part_from_world_t;
-    hit.normal = part_normal(w, part, o + t * d);
-    hit.material = &q.part->material;
+  // Each tool only in front of what is hit so far: the nearest wins.
+  for (size_t k = 0; k < w.tools.size(); ++k) {
+    const PreparedTool& tool = w.tools[k];
+    double t;
+    int part;
+    if (tool.screen.contains(cv::Point(u, v)) && trace_tool(tool, o, d, hit.t, &t, &part)) {
+      hit.t = t;
+      hit.tool = static_cast<int>(k);
+      hit.part = part;
+      hit.solid = -1;
+      const PreparedPart& q = tool.parts[part];
+      hit.local = q.part_from_world_r * (o + t * d) + q.part_from_world_t;
+      hit.normal = part_normal(tool, part, o + t * d);
+      hit.material = &q.part->material;
+    }
   }
   if (hit.material) hit.point = o + hit.t * d;
   return hit;
@@ -404,17 +435,40 @@ Pose camera_from_tool(const Scene& scene, const FrameState& state) {
   return scene.world_from_camera.inverse() * state.world_from_tool;
 }
 
+RenderView scene_view(const Scene& scene, const FrameState& state) {
+  RenderView view;
+  view.intrinsics = scene.intrinsics;
+  view.world_from_camera = scene.world_from_camera;
+  for (size_t k = 0; k < scene.solids.size(); ++k) {
+    const Solid& s = scene.solids[k];
+    view.solids.push_back(
+        {&s, (static_cast<int>(k) == scene.turntable ? state.world_from_turntable : Pose::Identity()) * s.pose});
+  }
+  view.tools.push_back({&scene.tool, state.world_from_tool});
+  view.light = scene.light;
+  view.exposure = scene.exposure;
+  view.white_balance = scene.white_balance;
+  view.blur_sigma = scene.blur_sigma;
+  view.noise_sigma = scene.noise_sigma;
+  view.depth_noise = scene.depth_noise;
+  return view;
+}
+
 RenderedFrame render_frame(const Scene& scene, const FrameState& state, uint64_t seed) {
-  const CameraIntrinsics& k = scene.intrinsics;
+  return render_view(scene_view(scene, state), seed);
+}
+
+RenderedFrame render_view(const RenderView& view, uint64_t seed) {
+  const CameraIntrinsics& k = view.intrinsics;
   const int width = k.width, height = k.height;
-  const World w = prepare(scene, state);
-  const Eigen::Matrix3d world_from_camera_r = scene.world_from_camera.linear();
-  const Light& light = scene.light;
-  const Pose tool_from_world = state.world_from_tool.inverse();  // once per frame, not per tool pixel
+  const World w = prepare(view);
+  const Eigen::Matrix3d world_from_camera_r = view.world_from_camera.linear();
+  const Light& light = view.light;
 
   RenderedFrame out;
   out.label = cv::Mat(height, width, CV_8U, cv::Scalar(0));
   out.part = cv::Mat(height, width, CV_16S, cv::Scalar(-1));
+  out.tool = cv::Mat(height, width, CV_16S, cv::Scalar(-1));
   out.ranks.assign(7, cv::Mat());
   for (auto& r : out.ranks) r = cv::Mat(height, width, CV_8U, cv::Scalar(0));
   cv::Mat colour(height, width, CV_32FC3);
@@ -442,12 +496,14 @@ RenderedFrame render_frame(const Scene& scene, const FrameState& state, uint64_t
         Vec3 marker;
         if (s.markers && hit.material == &s.top && marker_albedo(s, hit.local, &marker)) albedo = marker;
       } else {
-        const ToolPart& part = *w.parts[hit.part].part;
+        const PreparedTool& tool = w.tools[hit.tool];
+        const ToolPart& part = *tool.parts[hit.part].part;
         const std::array<uint8_t, 7>* ranks = nullptr;
-        const Vec3 p_tool = tool_from_world * hit.point;
+        const Vec3 p_tool = tool.tool_from_world * hit.point;
         out.label.at<uint8_t>(v, u) = static_cast<uint8_t>(part_label_at(part, p_tool, &ranks));
         for (int a = 0; a < 7; ++a) out.ranks[a].at<uint8_t>(v, u) = (*ranks)[a];
         out.part.at<int16_t>(v, u) = static_cast<int16_t>(hit.part);
+        out.tool.at<int16_t>(v, u) = static_cast<int16_t>(hit.tool);
       }
 
       const Vec3 to_light = light.position - hit.point;
@@ -457,7 +513,7 @@ RenderedFrame render_frame(const Scene& scene, const FrameState& state, uint64_t
       double visibility = 0, specular = 0;
       if (n_l > 0) {
         const Vec3 start = hit.point + n * 2e-4;
-        visibility = solids_block(w, start, l, dist) ? 0.0 : tool_visibility(w, start, l, dist, light.softness);
+        visibility = solids_block(w, start, l, dist) ? 0.0 : tools_visibility(w, start, l, dist, light.softness);
         const Vec3 half = (l + to_eye).normalized();
         specular = hit.material->specular * std::pow(std::max(0.0, n.dot(half)), hit.material->shininess);
       }
@@ -467,7 +523,7 @@ RenderedFrame render_frame(const Scene& scene, const FrameState& state, uint64_t
       colour.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(c.z()), static_cast<float>(c.y()),
                                              static_cast<float>(c.x()));  // BGR
 
-      if (scene.depth_noise) {
+      if (view.depth_noise) {
         // What makes a Kinect return nothing: little reflected IR (dark surfaces), mirror-like highlights,
         // grazing angles, and the projector's shadow (checked below, per pixel).
         const double luminance = albedo.dot(Vec3(0.3, 0.59, 0.11));
@@ -480,7 +536,7 @@ RenderedFrame render_frame(const Scene& scene, const FrameState& state, uint64_t
         const double proj_dist = to_projector.norm();
         const Vec3 pd = to_projector / proj_dist;
         const Vec3 start = hit.point + n * 2e-4;
-        if (n.dot(pd) <= 0 || solids_block(w, start, pd, proj_dist) || tool_visibility(w, start, pd, proj_dist, 1e6) < 1)
+        if (n.dot(pd) <= 0 || solids_block(w, start, pd, proj_dist) || tools_visibility(w, start, pd, proj_dist, 1e6) < 1)
           p = 1;
         drop_p.at<float>(v, u) = p;
       }
@@ -490,7 +546,7 @@ RenderedFrame render_frame(const Scene& scene, const FrameState& state, uint64_t
   // Colour: exposure, white balance, gamma (from a table: pow per pixel took a third of the shading time), vignetting, then
   // optics blur and sensor noise.
   cv::RNG rng(seed ^ 0xC0102ull);
-  const double vignette = scene.depth_noise ? rng.uniform(0.0, 0.25) : 0.0;
+  const double vignette = view.depth_noise ? rng.uniform(0.0, 0.25) : 0.0;
   constexpr int kGammaSteps = 4096;
   static const std::vector<float> gamma = [] {
     std::vector<float> table(kGammaSteps + 1);
@@ -503,16 +559,16 @@ RenderedFrame render_frame(const Scene& scene, const FrameState& state, uint64_t
     for (int u = 0; u < width; ++u) {
       cv::Vec3f& c = colour.at<cv::Vec3f>(v, u);
       const double dx = (u - k.cx) / width;
-      const double gain = scene.exposure * (1 - vignette * 4 * (dx * dx + dy * dy));
+      const double gain = view.exposure * (1 - vignette * 4 * (dx * dx + dy * dy));
       for (int ch = 0; ch < 3; ++ch) {
-        const double linear = std::clamp(c[ch] * gain * scene.white_balance[2 - ch], 0.0, 1.0);
+        const double linear = std::clamp(c[ch] * gain * view.white_balance[2 - ch], 0.0, 1.0);
         c[ch] = gamma[static_cast<int>(std::sqrt(linear) * kGammaSteps + 0.5)];
       }
     }
   }
-  if (scene.blur_sigma > 0) cv::GaussianBlur(colour, colour, cv::Size(0, 0), scene.blur_sigma);
+  if (view.blur_sigma > 0) cv::GaussianBlur(colour, colour, cv::Size(0, 0), view.blur_sigma);
   cv::Mat noise(height, width, CV_32FC3);
-  rng.fill(noise, cv::RNG::NORMAL, 0, scene.noise_sigma);
+  rng.fill(noise, cv::RNG::NORMAL, 0, view.noise_sigma);
   colour += noise;
   colour.convertTo(out.bgr, CV_8UC3);
 
@@ -521,17 +577,17 @@ RenderedFrame render_frame(const Scene& scene, const FrameState& state, uint64_t
   out.depth = cv::Mat(height, width, CV_16U, cv::Scalar(0));
   cv::Mat block_noise(height / 2 + 1, width / 2 + 1, CV_32F), fine_noise(height, width, CV_32F),
       coin(height, width, CV_32F);
-  if (scene.depth_noise) {
+  if (view.depth_noise) {
     rng.fill(block_noise, cv::RNG::NORMAL, 0, 1);
     rng.fill(fine_noise, cv::RNG::NORMAL, 0, 1);
     rng.fill(coin, cv::RNG::UNIFORM, 0, 1);
   }
-  const int dead_strip = scene.depth_noise ? static_cast<int>(rng.uniform(0, 9)) * width / 640 : 0;
+  const int dead_strip = view.depth_noise ? static_cast<int>(rng.uniform(0, 9)) * width / 640 : 0;
   for (int v = 0; v < height; ++v) {
     for (int u = 0; u < width; ++u) {
       double z = z_m.at<double>(v, u);
       if (z <= 0) continue;
-      if (scene.depth_noise) {
+      if (view.depth_noise) {
         if (u < dead_strip || z < 0.45 || z > 4.0) continue;
         // Depth edges: the Kinect's correlation window straddles two surfaces and returns nothing.
         double jump = 0;
@@ -550,7 +606,7 @@ RenderedFrame render_frame(const Scene& scene, const FrameState& state, uint64_t
       out.depth.at<uint16_t>(v, u) = static_cast<uint16_t>(std::clamp(std::lround(z * 1000), 0L, 65535L));
     }
   }
-  if (scene.depth_noise) {  // a few dropout blobs (IR interference, absorbent patches)
+  if (view.depth_noise) {  // a few dropout blobs (IR interference, absorbent patches)
     const int blobs = static_cast<int>(rng.uniform(0, 4));
     for (int b = 0; b < blobs; ++b)
       cv::circle(out.depth, cv::Point(rng.uniform(0, width), rng.uniform(0, height)),

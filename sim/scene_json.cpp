@@ -51,6 +51,22 @@ Pose pose_from_json(const nlohmann::json& j) {
   return p;
 }
 
+nlohmann::json tool_part_json(const ToolPart& p, const Pose& world_from_tool) {
+  nlohmann::json part = {{"name", p.name},
+                         {"affordance", labels::kNames[p.affordance]},
+                         {"affordance_id", p.affordance},
+                         {"ranks", std::vector<int>(p.ranks.begin(), p.ranks.end())},
+                         {"tool_from_part", pose_to_json(p.pose)},
+                         {"world_from_part", pose_to_json(world_from_tool * p.pose)},
+                         {"geometry", shape_to_json(p.shape)}};
+  if (p.outside_affordance != 0) {
+    part["outside_affordance"] = labels::kNames[p.outside_affordance];
+    part["outside_affordance_id"] = p.outside_affordance;
+    part["outside_ranks"] = std::vector<int>(p.outside_ranks.begin(), p.outside_ranks.end());
+  }
+  return part;
+}
+
 nlohmann::json frame_json(const Scene& scene, const FrameState& state, int frames) {
   using nlohmann::json;
   const CameraIntrinsics& k = scene.intrinsics;
@@ -79,21 +95,7 @@ nlohmann::json frame_json(const Scene& scene, const FrameState& state, int frame
 
   const ToolModel& tool = scene.tool;
   json parts = json::array();
-  for (const ToolPart& p : tool.parts) {
-    json part = {{"name", p.name},
-                 {"affordance", labels::kNames[p.affordance]},
-                 {"affordance_id", p.affordance},
-                 {"ranks", std::vector<int>(p.ranks.begin(), p.ranks.end())},
-                 {"tool_from_part", pose_to_json(p.pose)},
-                 {"world_from_part", pose_to_json(state.world_from_tool * p.pose)},
-                 {"geometry", shape_to_json(p.shape)}};
-    if (p.outside_affordance != 0) {
-      part["outside_affordance"] = labels::kNames[p.outside_affordance];
-      part["outside_affordance_id"] = p.outside_affordance;
-      part["outside_ranks"] = std::vector<int>(p.outside_ranks.begin(), p.outside_ranks.end());
-    }
-    parts.push_back(part);
-  }
+  for (const ToolPart& p : tool.parts) parts.push_back(tool_part_json(p, state.world_from_tool));
   j["tools"] = json::array({{{"name", scene.tool_name},
                              {"category", tool.category},
                              {"world_from_tool", pose_to_json(state.world_from_tool)},

@@ -27,6 +27,10 @@ namespace affctx::sim {
 
 nlohmann::json frame_json(const Scene& scene, const FrameState& state, int frames);
 
+// One part as the tools' "parts" entries above: name, affordance (and outside_affordance), ranks, tool_from_part,
+// world_from_part, geometry.
+nlohmann::json tool_part_json(const ToolPart& part, const Pose& world_from_tool);
+
 // A 4x4 row-major pose as JSON and back (throws std::invalid_argument on another shape).
 nlohmann::json pose_to_json(const Pose& pose);
 Pose pose_from_json(const nlohmann::json& j);
