@@ -43,10 +43,12 @@ TEST(Memory, ReadsCurrentAndPeakRss) {
   const MemoryUsage before = memory_usage();
   EXPECT_GT(before.rss_bytes, 0);
   EXPECT_GE(before.peak_rss_bytes, before.rss_bytes);
-  // Touch 64 MiB: the peak must rise by most of it.
+  // Touch 64 MiB: the resident size must rise by most of it, and the peak is at least that. (Not "the peak rises":
+  // run after other tests in one process, the peak may already lie above before + 64 MiB.)
   std::vector<char> block(64 << 20, 1);
   const MemoryUsage after = memory_usage();
-  EXPECT_GT(after.peak_rss_bytes, before.peak_rss_bytes + (32 << 20)) << int(block[123]);
+  EXPECT_GT(after.rss_bytes, before.rss_bytes + (32 << 20)) << int(block[123]);
+  EXPECT_GE(after.peak_rss_bytes, after.rss_bytes);
 }
 
 TEST(Memory, ParsesProcStatusText) {
