@@ -8,11 +8,14 @@
 #include <memory>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "apps/command.h"
 #include "datasets/atomic_file.h"
 #include "datasets/frame_io.h"
+#include "eval/prediction_io.h"
 #include "sim/tabletop.h"
 #include "sim/tabletop_json.h"
 
@@ -24,9 +27,35 @@ struct TabletopArgs {
   uint64_t seed = 1;
   std::string objects, props, out = ".", name, size = "640x480", table;
   int random = 0;
-  bool unseen = false, exact_depth = false, plain = false;
+  bool unseen = false, exact_depth = false, plain = false, truth = false;
   double elevation = 70, azimuth = 0, distance = 1.0;
 };
+
+// The scene's ground truth as a perfect detector would give it: an `affctx infer` folder (one detection per object,
+// its box the tight box of its instance pixels, its affordances counted on the true label map inside the box) and a
+// class-aware detector's JSON (each object's category, the same box, score 1). `affctx plan` and `affctx act` take
+// them with --inference and --detections, so the planning and arm chain can be run without a model's errors.
+void write_truth(const affctx::sim::TabletopScene& scene, const affctx::sim::TabletopFrame& frame,
+                 const std::filesystem::path& dir, const std::string& stem) {
+  affctx::train::Prediction truth;
+  truth.label = frame.label;
+  nlohmann::json classes = nlohmann::json::array();
+  for (const auto& o : scene.objects) {
+    cv::Mat mask = frame.instance == o.instance;
+    if (cv::countNonZero(mask) == 0) continue;  // hidden behind another object
+    const cv::Rect r = cv::boundingRect(mask);
+    affctx::train::PredictedObject object;
+    object.box = {static_cast<float>(r.x), static_cast<float>(r.y), static_cast<float>(r.x + r.width - 1),
+                  static_cast<float>(r.y + r.height - 1)};
+    object.objectness = 1;
+    affctx::train::count_affordances(truth.label, {}, object);
+    truth.objects.push_back(object);
+    classes.push_back({{"class", o.category}, {"box", object.box}, {"score", 1.0}});
+  }
+  const std::string rgb = (dir / (stem + "_rgb.jpg")).string(), depth = (dir / (stem + "_depth.png")).string();
+  affctx::eval::write_prediction(dir / (stem + "_truth"), truth, frame.bgr, {rgb, depth, "ground truth"}, false);
+  affctx::write_file_atomically(dir / (stem + "_classes.json"), classes.dump(1) + "\n");
+}
 
 // "NAME" or "NAME@X:Y:YAW" (metres, degrees) -> the item; the option's name in errors.
 affctx::sim::TabletopItem parse_item(const std::string& text, const char* option) {
@@ -82,6 +111,8 @@ affctx::apps::Registration reg(
       sub.add_option("--distance", args->distance, "camera: metres to the table centre")->capture_default_str();
       sub.add_flag("--exact-depth", args->exact_depth, "depth without Kinect noise or holes (whole mm)");
       sub.add_flag("--plain", args->plain, "flat colours and a fixed lamp");
+      sub.add_flag("--truth", args->truth, "also write the ground truth as detections: <name>_truth/ (an `affctx "
+                                           "infer` folder) and <name>_classes.json (class boxes)");
       sub.callback([args] {
         affctx::sim::TabletopSpec spec;
         if (!args->objects.empty()) spec.objects = parse_list(args->objects, "--objects");
@@ -132,6 +163,7 @@ affctx::apps::Registration reg(
         affctx::datasets::write_image_atomically(dir / (stem + "_instance.png"), frame.instance);
         affctx::write_file_atomically(dir / (stem + "_scene.json"), affctx::sim::tabletop_json(scene).dump(1));
 
+        if (args->truth) write_truth(scene, frame, dir, stem);
         for (const auto& o : scene.objects) {
           const double yaw = std::atan2(o.world_from_object.linear()(1, 0), o.world_from_object.linear()(0, 0));
           std::cout << "object " << o.instance << " " << o.name << " (" << o.category << (o.unseen ? ", unseen" : "")
@@ -143,7 +175,8 @@ affctx::apps::Registration reg(
                     << " m, " << affctx::sim::labels::kNames[p.prop.task_affordance] << " target "
                     << point(p.target_world) << " m\n";
         std::cout << "wrote " << (dir / stem).string() << "_{rgb.jpg,depth.png,label.png,instance.png,scene.json} ("
-                  << w << "x" << h << ")\n";
+                  << w << "x" << h << ")" << (args->truth ? ", " + stem + "_truth/ and " + stem + "_classes.json" : "")
+                  << "\n";
       });
     });
 
