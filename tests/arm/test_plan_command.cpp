@@ -129,3 +129,38 @@ TEST(PlanCommand, SaysWhenItCannotPlan) {
 
 }  // namespace
 }  // namespace affctx::arm
+
+namespace affctx::arm {
+namespace {
+
+// The paper's third compound task on rendered table-tops, with their ground truth as the detections: the spoon onto
+// the plate, then (in a frame of the same table without the spoon, as detectors miss an object lying on another)
+// from the plate into the bowl, through the kept state, each plan run on the simulated arm.
+TEST(PlanCommand, TwoPhasesOnATabletopThroughTheKeptState) {
+  const fs::path dir = fs::temp_directory_path() / ("affctx_plan_" + std::to_string(::getpid()) + "_tabletop");
+  fs::remove_all(dir);
+  const std::string scene = "tabletop --seed 3 --elevation 55 --distance 0.8 --truth --out " + dir.string() +
+                            " --objects ";
+  const std::string plate = "plate@-0.025:0.077:-78.2", bowl = "bowl@-0.007:-0.212:122.3";
+  ASSERT_EQ(testing::run_affctx(scene + "spoon@0.188:-0.073:90," + plate + "," + bowl + " --name one").exit_code, 0);
+  ASSERT_EQ(testing::run_affctx(scene + plate + "," + bowl + " --name two").exit_code, 0);
+  const auto phase = [&](const std::string& name, const std::string& goal) {
+    return testing::run_affctx("plan --inference " + (dir / (name + "_truth")).string() + " --detections " +
+                               (dir / (name + "_classes.json")).string() + " --rgb " + (dir / (name + "_rgb.jpg")).string() +
+                               " --goal \"" + goal + "\" --state " + (dir / "state.json").string() +
+                               " --execute sim --out " + (dir / ("plan_" + name)).string());
+  };
+  const testing::Outcome one = phase("one", "on spoon plate");
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  EXPECT_NE(one.output.find("(pick spoon)\n  (place-on spoon plate)\ncost 2"), std::string::npos) << one.output;
+  EXPECT_NE(one.output.find("execute (sim): all 2 steps done"), std::string::npos) << one.output;
+  const testing::Outcome two = phase("two", "in spoon bowl");
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  EXPECT_NE(two.output.find("state keeper: kept: 'spoon' is not in view"), std::string::npos) << two.output;
+  EXPECT_NE(two.output.find("(pick-off spoon plate)\n  (place-in spoon bowl)\ncost 2"), std::string::npos) << two.output;
+  EXPECT_NE(two.output.find("execute (sim): all 2 steps done"), std::string::npos) << two.output;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace affctx::arm
