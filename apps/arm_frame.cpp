@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "datasets/json_file.h"
 #include "eval/prediction_io.h"
 
 namespace affctx::apps {
@@ -32,14 +33,7 @@ ArmFrame load_arm_frame(const ArmFrameArgs& args, const arm::ActConfig& config, 
   }
   frame.camera_source = scene.empty() ? config_name : scene;
   if (!scene.empty()) {
-    std::ifstream in(scene);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(scene + ": " + e.what());
-    }
-    frame.camera = arm::camera_from_scene(j, config.act.world_from_base);
+    frame.camera = arm::camera_from_scene(datasets::read_json_file(scene, "the scene"), config.act.world_from_base);
   }
   std::cout << "camera: from " << frame.camera_source
             << (scene.empty() ? "" : " (the base placed by act.world_from_base)") << "\n";

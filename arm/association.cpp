@@ -3,23 +3,17 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <fstream>
 #include <stdexcept>
 #include <tuple>
 
 #include <nlohmann/json.hpp>
 
+#include "datasets/json_file.h"
+
 namespace affctx::arm {
 
 std::vector<ClassDetection> read_class_detections(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file.string() + ": cannot read the class detections");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(file.string() + ": not JSON: " + e.what());
-  }
+  const nlohmann::json j = datasets::read_json_file(file, "the class detections");
   const nlohmann::json& list = j.is_object() && j.contains("detections") ? j["detections"] : j;
   if (!list.is_array())
     throw std::runtime_error(file.string() + ": expected an array of detections or an object with \"detections\"");

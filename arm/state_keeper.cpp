@@ -1,6 +1,5 @@
 #include "arm/state_keeper.h"
 
-#include <fstream>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -9,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "datasets/atomic_file.h"
+#include "datasets/json_file.h"
 #include "sim/scene_json.h"
 
 namespace affctx::arm {
@@ -100,14 +100,7 @@ void save_kept_state(const std::filesystem::path& file, const KeptState& state) 
 }
 
 KeptState load_kept_state(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file.string() + ": cannot read the kept state");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(file.string() + ": not JSON: " + e.what());
-  }
+  const nlohmann::json j = datasets::read_json_file(file, "the kept state");
   const std::string f = file.string();
   if (!j.is_object() || j.value("format", "") != "affctx-kept-state-1")
     throw std::runtime_error(f + ": not a kept state (format \"affctx-kept-state-1\")");

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "arm/scene_truth.h"
+#include "datasets/json_file.h"
 #include "datasets/synth_3d.h"
 #include "datasets/umd_dataset.h"
 #include "train/progress.h"
@@ -102,11 +103,10 @@ TargetCheckReport check_targets(const train::Predictor& predictor, const ActConf
     const datasets::FrameRecord& record = data.frame(i);
     const datasets::FramePaths paths = datasets::frame_paths(data.root(), record.tool, record.frame);
     const std::string scene_path = datasets::scene_json_path(paths);
-    std::ifstream in(scene_path);
-    if (!in)
+    if (!std::filesystem::exists(scene_path))
       throw std::runtime_error(scene_path + ": no scene JSON (targets needs a rendered dataset: affctx synth writes one "
                                "per frame)");
-    const nlohmann::json scene = nlohmann::json::parse(in);
+    const nlohmann::json scene = datasets::read_json_file(scene_path, "the scene");
     const Camera camera = camera_from_scene(scene, config.act.world_from_base);
     const std::vector<TruePart> parts = true_parts(scene, config.act.world_from_base);
     const datasets::RawFrame raw = datasets::read_raw_frame(paths, data_options.expected_width, data_options.expected_height);

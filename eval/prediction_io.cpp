@@ -11,6 +11,7 @@
 
 #include "datasets/atomic_file.h"
 #include "datasets/frame_io.h"
+#include "datasets/json_file.h"
 #include "datasets/umd_format.h"
 #include "eval/protocol.h"
 #include "eval/report.h"
@@ -88,14 +89,9 @@ std::vector<train::PredictedObject> objects_from_json(const nlohmann::json& j, c
 
 train::Prediction read_prediction(const std::filesystem::path& dir, const cv::Size& frame) {
   const std::filesystem::path json_path = dir / "detections.json", label_path = dir / "label.png";
-  std::ifstream in(json_path);
-  if (!in) throw std::runtime_error(json_path.string() + ": not found (--inference wants an `affctx infer` folder)");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(json_path.string() + ": " + e.what());
-  }
+  if (!std::filesystem::exists(json_path))
+    throw std::runtime_error(json_path.string() + ": not found (--inference wants an `affctx infer` folder)");
+  const nlohmann::json j = datasets::read_json_file(json_path, "the detections");
   train::Prediction prediction;
   prediction.objects = objects_from_json(j, json_path.string());
   prediction.label = cv::imread(label_path.string(), cv::IMREAD_UNCHANGED);

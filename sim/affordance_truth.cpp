@@ -6,21 +6,6 @@
 
 namespace affctx::sim {
 
-namespace {
-
-Vec3 gradient(const Shape& s, const Vec3& p) {
-  const double h = 1e-6;
-  Vec3 g;
-  for (int a = 0; a < 3; ++a) {
-    Vec3 e = Vec3::Zero();
-    e[a] = h;
-    g[a] = (sdf(s, p + e) - sdf(s, p - e)) / (2 * h);
-  }
-  return g;
-}
-
-}  // namespace
-
 double object_distance(const ToolModel& model, const Pose& world_from_object, const Vec3& p_world) {
   return tool_sdf(model, world_from_object.inverse() * p_world);
 }
@@ -51,7 +36,7 @@ std::vector<AffordanceRegion> affordance_regions(const ToolModel& model, const P
         for (int k = 0; k <= n.z(); ++k) {
           Vec3 p = lo + spacing * Vec3(i, j, k);
           if (std::abs(sdf(part.shape, p)) > near) continue;
-          for (int it = 0; it < 4; ++it) p -= sdf(part.shape, p) * gradient(part.shape, p).normalized();
+          for (int it = 0; it < 4; ++it) p -= sdf(part.shape, p) * sdf_gradient(part.shape, p).normalized();
           if (std::abs(sdf(part.shape, p)) > 1e-5) continue;
           const Vec3 p_object = part.pose * p;
           if (tool_sdf(model, p_object) < -1e-5) continue;  // inside another part: not on the outer surface

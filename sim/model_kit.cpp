@@ -7,6 +7,17 @@
 
 namespace affctx::sim::kit {
 
+Material surface(const Vec3& albedo, Texture texture, double strength, double scale, double specular) {
+  Material m;
+  m.albedo = albedo;
+  m.texture = texture;
+  m.texture_strength = strength;
+  m.texture_scale = scale;
+  m.specular = specular;
+  m.shininess = 15;
+  return m;
+}
+
 Material plastic(Rng& rng) {
   static const Vec3 palette[] = {srgb(25, 25, 28),   srgb(190, 35, 35),  srgb(35, 70, 170),  srgb(40, 140, 60),
                                  srgb(230, 190, 40), srgb(240, 240, 235), srgb(230, 110, 30), srgb(110, 60, 130),

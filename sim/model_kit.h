@@ -49,6 +49,8 @@ Material metal(Rng& rng);            // brushed steel
 Material dark_metal(Rng& rng);
 Material ceramic(Rng& rng);
 Material utensil(Rng& rng);          // kitchen and garden tools: steel or plastic about as often
+// A set-up surface (table, wall, floor, support): the albedo with a texture of that strength and feature size.
+Material surface(const Vec3& albedo, Texture texture, double strength, double scale, double specular = 0.03);
 
 Pose at(const Vec3& t, const Eigen::Matrix3d& r = Eigen::Matrix3d::Identity());
 Eigen::Matrix3d rot_x(double a);

@@ -4,25 +4,17 @@
 #include <cmath>
 
 #include "sim/colour.h"
+#include "sim/model_kit.h"
 
 namespace affctx::sim {
 
 namespace {
 
+using kit::surface;
+
 constexpr double kPi = 3.14159265358979323846;
 double deg(double d) { return d * kPi / 180; }
 
-
-Material surface(const Vec3& albedo, Texture texture, double strength, double scale, double specular = 0.03) {
-  Material m;
-  m.albedo = albedo;
-  m.texture = texture;
-  m.texture_strength = strength;
-  m.texture_scale = scale;
-  m.specular = specular;
-  m.shininess = 15;
-  return m;
-}
 
 // Light wood, white or grey laminate, or a dark top.
 Material table_top(Rng& rng, bool textures) {

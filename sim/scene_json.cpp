@@ -67,11 +67,7 @@ nlohmann::json tool_part_json(const ToolPart& p, const Pose& world_from_tool) {
   return part;
 }
 
-nlohmann::json frame_json(const Scene& scene, const FrameState& state, int frames) {
-  using nlohmann::json;
-  const CameraIntrinsics& k = scene.intrinsics;
-  json j;
-  j["format"] = "affctx-scene-1";
+void set_camera_json(nlohmann::json& j, const CameraIntrinsics& k, const Pose& world_from_camera, bool depth_noise) {
   j["units"] = {{"length", "m"}, {"angle", "rad"}, {"depth_png", "mm"}};
   j["image"] = {{"width", k.width}, {"height", k.height}};
   j["camera"] = {{"model", "pinhole"},
@@ -80,11 +76,19 @@ nlohmann::json frame_json(const Scene& scene, const FrameState& state, int frame
                  {"fy", k.fy},
                  {"cx", k.cx},
                  {"cy", k.cy},
-                 {"world_from_camera", pose_to_json(scene.world_from_camera)},
-                 {"camera_from_world", pose_to_json(scene.world_from_camera.inverse())},
+                 {"world_from_camera", pose_to_json(world_from_camera)},
+                 {"camera_from_world", pose_to_json(world_from_camera.inverse())},
                  {"projector_offset", {0.075, 0.0, 0.0}}};
-  j["depth"] = {{"value", "camera z in mm, 0 = missing"}, {"noise", scene.depth_noise}};
+  j["depth"] = {{"value", "camera z in mm, 0 = missing"}, {"noise", depth_noise}};
   j["world"] = {{"up", {0, 0, 1}}, {"table_top_z", 0.0}};
+}
+
+nlohmann::json frame_json(const Scene& scene, const FrameState& state, int frames) {
+  using nlohmann::json;
+  const CameraIntrinsics& k = scene.intrinsics;
+  json j;
+  j["format"] = "affctx-scene-1";
+  set_camera_json(j, k, scene.world_from_camera, scene.depth_noise);
   json support = {{"kind", scene.support_kind}, {"height", scene.support_height}};
   if (scene.turntable >= 0) {
     const Solid& s = scene.solids[scene.turntable];

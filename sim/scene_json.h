@@ -27,6 +27,10 @@ namespace affctx::sim {
 
 nlohmann::json frame_json(const Scene& scene, const FrameState& state, int frames);
 
+// The keys both scene JSONs (a turntable frame's and a table-top's) share, set on `j`: units, image, camera
+// (pinhole intrinsics, world_from_camera and its inverse, the projector offset), depth and world.
+void set_camera_json(nlohmann::json& j, const CameraIntrinsics& k, const Pose& world_from_camera, bool depth_noise);
+
 // One part as the tools' "parts" entries above: name, affordance (and outside_affordance), ranks, tool_from_part,
 // world_from_part, geometry.
 nlohmann::json tool_part_json(const ToolPart& part, const Pose& world_from_tool);

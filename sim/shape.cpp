@@ -373,4 +373,15 @@ Shape torus_arc(double major, double minor, double arc) {
   return s;
 }
 
+Vec3 sdf_gradient(const Shape& s, const Vec3& p) {
+  const double h = 1e-6;
+  Vec3 g;
+  for (int a = 0; a < 3; ++a) {
+    Vec3 e = Vec3::Zero();
+    e[a] = h;
+    g[a] = (sdf(s, p + e) - sdf(s, p - e)) / (2 * h);
+  }
+  return g;
+}
+
 }  // namespace affctx::sim

@@ -58,6 +58,8 @@ struct Shape {
 
 // Signed distance (metres) of point p, given in the shape's frame.
 double sdf(const Shape& shape, const Vec3& p);
+// Its gradient by central differences (step 1e-6 m): the outward normal at a surface point.
+Vec3 sdf_gradient(const Shape& shape, const Vec3& p);
 
 // max over the points of the shape of p . direction (its support function), for a direction in the shape's
 // frame; exact for the convex shapes, and the support of the shape's convex hull for the others (computed from

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "sim/colour.h"
+#include "sim/model_kit.h"
 #include "sim/placement.h"
 #include "sim/render.h"
 #include "sim/unseen_models.h"
@@ -15,19 +16,10 @@ namespace affctx::sim {
 
 namespace {
 
+using kit::surface;
+
 constexpr double kPi = 3.14159265358979323846;
 double deg(double d) { return d * kPi / 180; }
-
-Material surface(const Vec3& albedo, Texture texture, double strength, double scale, double specular) {
-  Material m;
-  m.albedo = albedo;
-  m.texture = texture;
-  m.texture_strength = strength;
-  m.texture_scale = scale;
-  m.specular = specular;
-  m.shininess = 15;
-  return m;
-}
 
 Pose pose_on_table(const Vec2& xy, double yaw) {
   Pose p = Pose::Identity();

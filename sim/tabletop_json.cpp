@@ -58,20 +58,8 @@ json tabletop_json(const TabletopScene& scene) {
   const Pose camera_from_world = scene.world_from_camera.inverse();
   json j;
   j["format"] = "affctx-tabletop-1";
-  j["units"] = {{"length", "m"}, {"angle", "rad"}, {"depth_png", "mm"}};
   j["seed"] = scene.seed;
-  j["image"] = {{"width", k.width}, {"height", k.height}};
-  j["camera"] = {{"model", "pinhole"},
-                 {"pixel_centre", "integer"},
-                 {"fx", k.fx},
-                 {"fy", k.fy},
-                 {"cx", k.cx},
-                 {"cy", k.cy},
-                 {"world_from_camera", pose_to_json(scene.world_from_camera)},
-                 {"camera_from_world", pose_to_json(camera_from_world)},
-                 {"projector_offset", {0.075, 0.0, 0.0}}};
-  j["depth"] = {{"value", "camera z in mm, 0 = missing"}, {"noise", scene.depth_noise}};
-  j["world"] = {{"up", {0, 0, 1}}, {"table_top_z", 0.0}};
+  set_camera_json(j, k, scene.world_from_camera, scene.depth_noise);
   json table = {{"half_size", {scene.table_half_size.x(), scene.table_half_size.y()}}};
   for (const Solid& s : scene.solids) {
     if (s.name != "table") continue;

@@ -6,11 +6,8 @@
 #include <fstream>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
-#include "datasets/preprocess.h"
-#include "datasets/synth.h"
-#include "eval/prediction_io.h"
+#include "tests/arm/knife_frame.h"
 #include "tests/run_affctx.h"
 
 namespace affctx::arm {
@@ -18,38 +15,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Frame {
-  fs::path dir, rgb, depth, scene, inference;
-};
+using Frame = affctx::testing::KnifeFrame;
 
-// A knife frame, written as UMD names it, and its ground truth as an inference folder.
-Frame write_frame(const std::string& name) {
-  Frame f;
-  f.dir = fs::temp_directory_path() / ("affctx_act_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(f.dir);
-  fs::create_directories(f.dir);
-  datasets::SynthOptions options;
-  options.seed = 5;
-  std::string json;
-  const datasets::RawFrame raw = datasets::synth_frame(options, "knife", 1, 2, &json);
-  f.rgb = f.dir / "knife_01_00000002_rgb.jpg";
-  f.depth = f.dir / "knife_01_00000002_depth.png";
-  f.scene = f.dir / "knife_01_00000002_scene.json";
-  cv::imwrite(f.rgb.string(), raw.bgr);
-  cv::imwrite(f.depth.string(), raw.depth);
-  std::ofstream(f.scene) << json;
-  train::Prediction truth;
-  truth.label = raw.label;
-  train::PredictedObject object;
-  const Box tight = datasets::tight_box(raw.label);
-  object.box = {tight[0] - 8, tight[1] - 8, tight[2] + 8, tight[3] + 8};
-  object.objectness = 1;
-  train::count_affordances(truth.label, {}, object);
-  truth.objects = {object};
-  f.inference = f.dir / "truth";
-  eval::write_prediction(f.inference, truth, raw.bgr, {f.rgb.string(), f.depth.string(), "ground truth"}, false);
-  return f;
-}
+Frame write_frame(const std::string& name) { return affctx::testing::write_knife_frame("act", name); }
 
 nlohmann::json read_json(const fs::path& path) {
   std::ifstream in(path);

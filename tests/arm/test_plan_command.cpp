@@ -6,11 +6,8 @@
 #include <fstream>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
-#include "datasets/preprocess.h"
-#include "datasets/synth.h"
-#include "eval/prediction_io.h"
+#include "tests/arm/knife_frame.h"
 #include "tests/run_affctx.h"
 
 namespace affctx::arm {
@@ -22,32 +19,13 @@ struct Frame {
   fs::path dir, rgb, inference, classes;
 };
 
+// The knife frame, and a class-aware detector's box on it (4 pixels around the knife).
 Frame write_frame(const std::string& name) {
-  Frame f;
-  f.dir = fs::temp_directory_path() / ("affctx_plan_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(f.dir);
-  fs::create_directories(f.dir);
-  datasets::SynthOptions options;
-  options.seed = 5;
-  std::string json;
-  const datasets::RawFrame raw = datasets::synth_frame(options, "knife", 1, 2, &json);
-  f.rgb = f.dir / "knife_01_00000002_rgb.jpg";
-  cv::imwrite(f.rgb.string(), raw.bgr);
-  cv::imwrite((f.dir / "knife_01_00000002_depth.png").string(), raw.depth);
-  std::ofstream(f.dir / "knife_01_00000002_scene.json") << json;
-  train::Prediction truth;
-  truth.label = raw.label;
-  train::PredictedObject object;
-  const Box tight = datasets::tight_box(raw.label);
-  object.box = {tight[0] - 8, tight[1] - 8, tight[2] + 8, tight[3] + 8};
-  object.objectness = 1;
-  train::count_affordances(truth.label, {}, object);
-  truth.objects = {object};
-  f.inference = f.dir / "truth";
-  eval::write_prediction(f.inference, truth, raw.bgr, {f.rgb.string(), "", "ground truth"}, false);
-  f.classes = f.dir / "classes.json";
+  const affctx::testing::KnifeFrame knife = affctx::testing::write_knife_frame("plan", name);
+  Frame f{knife.dir, knife.rgb, knife.inference, knife.dir / "classes.json"};
+  const Box& t = knife.tight;
   std::ofstream(f.classes) << nlohmann::json::array({{{"class", "knife"},
-                                                      {"box", {tight[0] - 4, tight[1] - 4, tight[2] + 4, tight[3] + 4}},
+                                                      {"box", {t[0] - 4, t[1] - 4, t[2] + 4, t[3] + 4}},
                                                       {"score", 0.95}}})
                                   .dump();
   return f;

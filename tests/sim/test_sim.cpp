@@ -15,6 +15,7 @@
 #include "sim/scene_json.h"
 #include "sim/shape.h"
 #include "sim/tool_model.h"
+#include "tests/sim/rest_check.h"
 
 namespace affctx::sim {
 namespace {
@@ -31,16 +32,6 @@ const std::map<std::string, std::set<int>>& umd_affordances() {
   return table;
 }
 
-Vec3 gradient(const Shape& s, const Vec3& p) {
-  const double h = 1e-6;
-  Vec3 g;
-  for (int a = 0; a < 3; ++a) {
-    Vec3 e = Vec3::Zero();
-    e[a] = h;
-    g[a] = (sdf(s, p + e) - sdf(s, p - e)) / (2 * h);
-  }
-  return g;
-}
 
 // Points on the surface: random points pulled onto it along the distance gradient.
 std::vector<Vec3> surface_points(const Shape& s, Rng& rng, int n) {
@@ -48,7 +39,7 @@ std::vector<Vec3> surface_points(const Shape& s, Rng& rng, int n) {
   std::vector<Vec3> points;
   for (int i = 0; i < n; ++i) {
     Vec3 p(rng.uniform(-reach, reach), rng.uniform(-reach, reach), rng.uniform(-reach, reach));
-    for (int it = 0; it < 30 && std::abs(sdf(s, p)) > 1e-9; ++it) p -= sdf(s, p) * gradient(s, p).normalized();
+    for (int it = 0; it < 30 && std::abs(sdf(s, p)) > 1e-9; ++it) p -= sdf(s, p) * sdf_gradient(s, p).normalized();
     if (std::abs(sdf(s, p)) < 1e-7) points.push_back(p);
   }
   return points;
@@ -69,7 +60,7 @@ TEST(Shapes, ExactDistancesHaveUnitGradientAndMatchAClosedForm) {
     for (int i = 0; i < 300; ++i) {
       const Vec3 p(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
       if (std::abs(sdf(s, p)) < 1e-3) continue;  // away from creases of the distance field
-      EXPECT_NEAR(gradient(s, p).norm(), 1.0, 2e-3) << shape_kind_name(s.kind) << " at " << p.transpose();
+      EXPECT_NEAR(sdf_gradient(s, p).norm(), 1.0, 2e-3) << shape_kind_name(s.kind) << " at " << p.transpose();
     }
   }
   // A capsule is the set within r of a segment.
@@ -153,33 +144,8 @@ TEST(Tools, EveryCategoryCarriesItsAffordancesAtRealSizes) {
 TEST(Tools, RestStablyOnTheirSupport) {
   for (const auto& entry : umd_affordances()) {
     const std::string& category = entry.first;
-    for (int instance = 1; instance <= 3; ++instance) {
-      const ToolModel tool = tool_of(category, instance);
-      const double step = 0.001;
-      std::vector<cv::Point2f> contacts;
-      bool sunk = false;
-      for (double x = tool.aabb_min.x(); x <= tool.aabb_max.x(); x += step) {
-        for (double y = tool.aabb_min.y(); y <= tool.aabb_max.y(); y += step) {
-          if (tool_sdf(tool, Vec3(x, y, -0.001)) < 0) sunk = true;
-          if (tool_sdf(tool, Vec3(x, y, 0.001)) < 0) contacts.emplace_back(static_cast<float>(x), static_cast<float>(y));
-        }
-      }
-      EXPECT_FALSE(sunk) << category << " " << instance << " is sunk below its support by more than 1 mm";
-      ASSERT_FALSE(contacts.empty()) << category << " " << instance << " floats more than 1 mm above its support";
-      std::vector<cv::Point2f> hull;
-      cv::convexHull(contacts, hull);
-      const cv::Point2f com(static_cast<float>(tool.center_of_mass.x()), static_cast<float>(tool.center_of_mass.y()));
-      EXPECT_GE(cv::pointPolygonTest(hull, com, true), -0.0015)
-          << category << " " << instance << ": the centre of mass is off its contact polygon (" << contacts.size()
-          << " contact samples)";
-      const auto height = [&](const Vec3& up) { return tool.center_of_mass.dot(up) + tool_support(tool, -up); };
-      const double rest = height(Vec3::UnitZ());
-      for (int k = 0; k < 8; ++k) {
-        const double a = kPi / 4 * k;
-        const Vec3 tipped = (Vec3::UnitZ() + 0.03 * Vec3(std::cos(a), std::sin(a), 0)).normalized();
-        EXPECT_GE(height(tipped), rest - 1e-5) << category << " " << instance << " tips over towards " << a;
-      }
-    }
+    for (int instance = 1; instance <= 3; ++instance)
+      testing::expect_rests_stably(tool_of(category, instance), category + " " + std::to_string(instance));
   }
 }
 
