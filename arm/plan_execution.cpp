@@ -40,18 +40,23 @@ JointTrajectory PlanExecution::trajectory() const {
   return all;
 }
 
-PlanExecution execute_plan(const pddl::Plan& plan, const SymbolicScene& scene,
-                           const std::map<int, ObjectGeometry>& geometry, const ActConfig& config,
-                           const Eigen::VectorXd& q_start, ArmDriver* driver) {
-  PlanExecution run;
-  run.q_end = q_start;
-  auto* simulated = dynamic_cast<SimulatedArm*>(driver);
-  if (simulated)
-    for (const auto& o : scene.objects)
-      if (o.position) simulated->place_object(o.name, at(*o.position));
+namespace {
 
+// The plan's motions, planned but not run, and what each step picks up (a simulated arm attaches it on closing).
+struct PlannedSteps {
+  PlanExecution run;
+  std::vector<std::string> picked;  // per step: the object a pick takes, "" for other steps
+};
+
+// Builds and plans every step in order from q_start. turned[i]: step i, a pick, grasps with the gripper turned half
+// a turn (the fingers are symmetric: the same grasp, other joint angles for it and for everything it carries).
+PlannedSteps plan_steps(const pddl::Plan& plan, const SymbolicScene& scene,
+                        const std::map<int, ObjectGeometry>& geometry, const ActConfig& config,
+                        const Eigen::VectorXd& q_start, GripperState gripper, const std::vector<bool>& turned) {
+  PlannedSteps planned;
+  PlanExecution& run = planned.run;
+  run.q_end = q_start;
   std::optional<Hand> hand;
-  GripperState gripper = driver ? driver->gripper() : GripperState::open;
   const ActOptions& options = config.act;
 
   for (size_t i = 0; i < plan.steps.size(); ++i) {
@@ -64,7 +69,7 @@ PlanExecution execute_plan(const pddl::Plan& plan, const SymbolicScene& scene,
       run.steps.push_back(exec);
       run.failed_step = static_cast<int>(i);
       run.message = "step " + std::to_string(i + 1) + " " + step.text() + ": " + stage + ": " + why;
-      return run;
+      return planned;
     };
     const auto object = [&](size_t arg) -> const SceneObject& {
       if (arg >= step.args.size()) throw std::invalid_argument(step.text() + " has too few arguments");
@@ -82,8 +87,8 @@ PlanExecution execute_plan(const pddl::Plan& plan, const SymbolicScene& scene,
       return p->position;
     };
 
-    // Build the step's primitive (and for a pick, the same turned half a turn).
-    std::vector<Primitive> candidates;
+    // Build the step's primitive.
+    Primitive candidate;
     std::optional<Hand> hand_after = hand;
     std::optional<MovedObject> released;
     try {
@@ -100,7 +105,8 @@ PlanExecution execute_plan(const pddl::Plan& plan, const SymbolicScene& scene,
         } else {
           return stop("geometry", o.name + " is not in view and no kept grasp says where to take it");
         }
-        candidates = {pick(grasp, options.primitives), pick(turned_half(grasp), options.primitives)};
+        if (turned[i]) grasp = turned_half(grasp);
+        candidate = pick(grasp, options.primitives);
         hand_after = Hand{o.name, grasp, o.position.value_or(grasp.translation())};
       } else if (verb == "place-in" || verb == "place-on" || verb == "put-down") {
         if (!hand || hand->object != object(0).name) return stop("geometry", object(0).name + " is not in the hand");
@@ -120,10 +126,10 @@ PlanExecution execute_plan(const pddl::Plan& plan, const SymbolicScene& scene,
         }
         // The held object's centroid, carried rigidly at the grasp, is what comes onto the place point.
         const Eigen::Vector3d held_point = hand->grasp.inverse() * hand->picked_at;
-        candidates = {verb == "place-in" ? place_in(hand->grasp, point, held_point, options.primitives)
-                                         : place_on(hand->grasp, point, held_point, options.primitives)};
+        candidate = verb == "place-in" ? place_in(hand->grasp, point, held_point, options.primitives)
+                                       : place_on(hand->grasp, point, held_point, options.primitives);
         Eigen::Isometry3d release = hand->grasp;
-        for (const Waypoint& w : candidates[0].waypoints)
+        for (const Waypoint& w : candidate.waypoints)
           if (w.gripper == GripperEvent::open) release = w.base_from_tcp;
         released = MovedObject{point, release};
         hand_after.reset();
@@ -142,14 +148,14 @@ PlanExecution execute_plan(const pddl::Plan& plan, const SymbolicScene& scene,
         if (verb == "cut-with") {
           const CutEdge edge = cut_edge(*g, &grasp);
           if (!edge.ok()) return stop("geometry", tool.name + " cut edge: " + edge.message);
-          candidates = {cut(hand->grasp, edge.midpoint, edge.direction, target, o)};
+          candidate = cut(hand->grasp, edge.midpoint, edge.direction, target, o);
         } else {
           const int affordance = verb == "pound-with" ? datasets::kPound : datasets::kScoop;
           const FunctionalPoint f = functional_point(*g, affordance, &grasp);
           if (!f.ok()) return stop("geometry", tool.name + " functional point: " + f.message);
-          candidates = {verb == "pound-with"
-                            ? pound(hand->grasp, f.point, target, o)
-                            : scoop(hand->grasp, f.point, target, target + Eigen::Vector3d(0, 0.15, 0), o)};
+          candidate = verb == "pound-with"
+                          ? pound(hand->grasp, f.point, target, o)
+                          : scoop(hand->grasp, f.point, target, target + Eigen::Vector3d(0, 0.15, 0), o);
         }
       } else {
         return stop("geometry", "the arm has no primitive for '" + verb + "'");
@@ -158,44 +164,82 @@ PlanExecution execute_plan(const pddl::Plan& plan, const SymbolicScene& scene,
       return stop("geometry", e.what());
     }
 
-    // Plan: the first candidate whose path IK can follow.
-    for (size_t c = 0; c < candidates.size(); ++c) {
-      const Primitive& candidate = candidates[c];
-      PlannedPath path = plan_cartesian_path(config.arm, run.q_end, gripper, candidate.waypoints, options.path);
-      if (path.ok || c + 1 == candidates.size()) {
-        exec.primitive = candidate;
-        exec.path = std::move(path);
-        if (c == 1 && hand_after) hand_after->grasp = turned_half(hand_after->grasp);
-        if (exec.path.ok) break;
-      }
-    }
+    exec.primitive = candidate;
+    exec.path = plan_cartesian_path(config.arm, run.q_end, gripper, candidate.waypoints, options.path);
     if (!exec.path.ok)
       return stop("plan", exec.path.failure ? exec.path.failure->message : "the path could not be planned");
-
-    if (driver) {
-      if (simulated && step.action.rfind("pick", 0) == 0 && hand_after) {
-        Eigen::Isometry3d pose = at(hand_after->picked_at);
-        try {
-          pose = simulated->object_pose(hand_after->object);  // where an earlier step left it
-        } catch (const std::out_of_range&) {
-        }
-        simulated->grasp_on_close(hand_after->object, pose);
-      }
-      const ExecutionResult result = driver->execute(exec.path.trajectory);
-      if (!result.ok) return stop("execute", result.error);
-      if (simulated && released) released->position = simulated->object_pose(step.args[0]).translation();
-    }
     if (!exec.path.trajectory.samples.empty()) {
       run.q_end = exec.path.trajectory.samples.back().q;
       gripper = exec.path.trajectory.samples.back().gripper;
     }
     if (released) run.moved[step.args[0]] = *released;
+    planned.picked.push_back(step.action.rfind("pick", 0) == 0 && hand_after ? hand_after->object : "");
     hand = hand_after;
     exec.ok = true;
     exec.stage = "done";
     run.steps.push_back(std::move(exec));
   }
   run.ok = true;
+  return planned;
+}
+
+}  // namespace
+
+PlanExecution execute_plan(const pddl::Plan& plan, const SymbolicScene& scene,
+                           const std::map<int, ObjectGeometry>& geometry, const ActConfig& config,
+                           const Eigen::VectorXd& q_start, ArmDriver* driver) {
+  const GripperState gripper = driver ? driver->gripper() : GripperState::open;
+  // Every combination of the picks' two grasp turns (a grasp that reaches may lead to a carry or a stroke that does
+  // not), up to 2^6, until one plans through; else the one that got furthest says why.
+  constexpr size_t kMaxTurnedPicks = 6;
+  std::vector<size_t> picks;
+  for (size_t i = 0; i < plan.steps.size(); ++i)
+    if (plan.steps[i].action.rfind("pick", 0) == 0 && picks.size() < kMaxTurnedPicks) picks.push_back(i);
+  PlannedSteps best;
+  for (size_t c = 0; c < (size_t{1} << picks.size()); ++c) {
+    std::vector<bool> turned(plan.steps.size(), false);
+    for (size_t b = 0; b < picks.size(); ++b) turned[picks[b]] = (c >> b) & 1;
+    PlannedSteps planned = plan_steps(plan, scene, geometry, config, q_start, gripper, turned);
+    if (c == 0 || planned.run.ok || planned.run.failed_step > best.run.failed_step) best = std::move(planned);
+    // A step that cannot be built (no geometry, not in the hand) fails whichever way the gripper turns.
+    if (best.run.ok || best.run.steps.back().stage == "geometry") break;
+  }
+  PlanExecution run = std::move(best.run);
+  if (!run.ok || !driver) return run;
+
+  // Run the planned motions, in order.
+  auto* simulated = dynamic_cast<SimulatedArm*>(driver);
+  if (simulated)
+    for (const auto& o : scene.objects)
+      if (o.position) simulated->place_object(o.name, at(*o.position));
+  for (size_t i = 0; i < run.steps.size(); ++i) {
+    StepExecution& exec = run.steps[i];
+    const std::string& picked = best.picked[i];
+    if (simulated && !picked.empty()) {
+      const SceneObject* o = scene.find(picked);
+      Eigen::Isometry3d pose = at(o && o->position ? *o->position : exec.primitive.waypoints[1].base_from_tcp.translation());
+      try {
+        pose = simulated->object_pose(picked);  // where it stands now (an earlier step may have moved it)
+      } catch (const std::out_of_range&) {
+      }
+      simulated->grasp_on_close(picked, pose);
+    }
+    const ExecutionResult result = driver->execute(exec.path.trajectory);
+    if (!result.ok) {
+      exec.ok = false;
+      exec.stage = "execute";
+      exec.message = result.error;
+      run.steps.resize(i + 1);
+      run.ok = false;
+      run.failed_step = static_cast<int>(i);
+      run.message = "step " + std::to_string(i + 1) + " " + exec.step.text() + ": execute: " + result.error;
+      return run;
+    }
+    // Where the simulated arm let go of an object: its pose after the opening.
+    const std::string& verb = exec.step.action;
+    if (simulated && (verb == "place-in" || verb == "place-on" || verb == "put-down"))
+      run.moved[exec.step.args[0]].position = simulated->object_pose(exec.step.args[0]).translation();
+  }
   return run;
 }
 

@@ -1,8 +1,10 @@
 // A PDDL plan of the shipped domain (arm/pddl/affordance.pddl) run through the arm's primitives: each step becomes
 // the primitive a person would script for it, from the objects' geometry in the frame (or, for a kept object not
-// in view, the pose that let go of it), planned with IK from where the last step left the arm, and executed on a
-// driver when one is given. The first step that cannot be built, planned or executed stops the run and says why.
-//   pick / pick-from / pick-off X   pick at X's grasp target (the gripper turned half a turn when that reaches)
+// in view, the pose that let go of it), planned with IK from where the last step left the arm; the whole plan's
+// motions are planned before the driver runs any (each pick's grasp is tried as it is and turned half a turn about
+// its approach axis, in every combination, until all steps plan through). The first step that cannot be built,
+// planned or executed stops the run and says why.
+//   pick / pick-from / pick-off X   pick at X's grasp target
 //   place-in X C / place-on X S     carry X at its grasp so that its centroid comes onto C's contain / S's support
 //                                   place point
 //   put-down X                      X's centroid back where it was picked
