@@ -73,16 +73,25 @@ void print_result(const arm::PlanningResult& r) {
 void run_files(const PlanArgs& args) {
   const pddl::Domain domain = pddl::read_domain(args.domain);
   const pddl::Problem problem = pddl::read_problem(args.problem, domain);
-  const fs::path work = args.out.empty() ? fs::temp_directory_path() / ("affctx-plan-" + std::to_string(getpid()))
-                                         : fs::path(args.out).parent_path();
-  if (!work.empty()) fs::create_directories(work);
-  const arm::PlanningResult r = arm::plan_problem(domain, problem, args.domain, args.problem, planner_options(args, work.empty() ? "." : work));
+  // Fast Downward's own files (output.sas, sas_plan) go to a folder of their own, removed afterwards.
+  const fs::path work = fs::temp_directory_path() / ("affctx-plan-" + std::to_string(getpid()));
+  fs::create_directories(work);
+  arm::PlanningResult r;
+  try {
+    r = arm::plan_problem(domain, problem, args.domain, args.problem, planner_options(args, work));
+  } catch (...) {
+    fs::remove_all(work);
+    throw;
+  }
+  fs::remove_all(work);
   print_result(r);
-  if (r.search.status == pddl::SearchStatus::kSolved && !args.out.empty()) {
+  if (r.search.status == pddl::SearchStatus::kUnsolvable) throw std::runtime_error("plan: the problem is unsolvable");
+  if (r.search.status != pddl::SearchStatus::kSolved)
+    throw std::runtime_error("plan: no plan within the search limit (--max-seconds)");
+  if (!args.out.empty()) {
     write_file_atomically(args.out, pddl::to_ipc(r.search.plan));
     std::cout << "plan -> " << args.out << "\n";
   }
-  if (r.search.status != pddl::SearchStatus::kSolved) throw std::runtime_error("plan: no plan");
 }
 
 cv::Mat render_plan(const cv::Mat& bgr, const train::Prediction& prediction, const arm::SymbolicScene& scene,

@@ -87,6 +87,11 @@ TEST(PlanCommand, SaysWhenItCannotPlan) {
   EXPECT_NE(unsolvable.output.find("unsolvable"), std::string::npos) << unsolvable.output;
   EXPECT_TRUE(fs::exists(f.dir / "u" / "problem.pddl")) << "the problem is written for inspection";
   EXPECT_FALSE(fs::exists(f.dir / "u" / "plan.txt"));
+  // The planner alone on the same files says so too.
+  const testing::Outcome alone = testing::run_affctx("plan --domain " + (f.dir / "u" / "domain.pddl").string() +
+                                                     " --problem " + (f.dir / "u" / "problem.pddl").string());
+  EXPECT_NE(alone.exit_code, 0);
+  EXPECT_NE(alone.output.find("plan: the problem is unsolvable"), std::string::npos) << alone.output;
 
   const testing::Outcome unknown = testing::run_affctx(base + " --goal \"held knife\" --out " + (f.dir / "k").string());
   EXPECT_NE(unknown.exit_code, 0);
