@@ -105,8 +105,9 @@ cv::Mat render_plan(const cv::Mat& bgr, const train::Prediction& prediction, con
                 cv::FONT_HERSHEY_SIMPLEX, 0.45, {255, 255, 255}, 1, cv::LINE_AA);
   }
   std::vector<cv::Point> path;
+  const arm::Camera at_size = camera.resized(bgr.cols, bgr.rows);
   for (const auto& p : tcp_path)
-    if (auto uv = camera.project_from_base(p)) path.emplace_back(static_cast<int>(uv->x()), static_cast<int>(uv->y()));
+    if (auto uv = at_size.project_from_base(p)) path.emplace_back(static_cast<int>(uv->x()), static_cast<int>(uv->y()));
   if (path.size() >= 2) cv::polylines(image, path, false, {0, 255, 255}, 1, cv::LINE_AA);
   int y = 16;
   for (const auto& line : lines) {
@@ -135,9 +136,8 @@ void run_frame(const PlanArgs& args) {
   std::map<int, arm::ObjectGeometry> geometry;
   std::vector<std::optional<Eigen::Vector3d>> positions;
   for (size_t i = 0; i < prediction.objects.size(); ++i) {
-    const arm::ObjectGeometry g = arm::object_geometry(
-        {box_pixels(prediction.objects[i].box, prediction.label.cols, prediction.label.rows)}, prediction.label,
-        frame.image.depth, frame.camera, config.act.geometry);
+    const arm::ObjectGeometry g =
+        arm::detection_geometry(prediction, static_cast<int>(i), frame.image.depth, frame.camera, config.act.geometry);
     positions.push_back(g.object_points > 0 ? std::optional<Eigen::Vector3d>(g.object_centroid) : std::nullopt);
     geometry.emplace(static_cast<int>(i), g);
   }

@@ -168,6 +168,13 @@ ActConfig load_act_config(const std::filesystem::path& file) {
   return config;
 }
 
+ObjectGeometry detection_geometry(const train::Prediction& prediction, int object, const cv::Mat& depth_mm,
+                                  const Camera& camera, const GeometryOptions& options) {
+  const cv::Mat& label = prediction.label;
+  return object_geometry({box_pixels(prediction.objects.at(static_cast<size_t>(object)).box, label.cols, label.rows)},
+                         label, depth_mm, camera.resized(depth_mm.cols, depth_mm.rows), options);
+}
+
 ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm, const Camera& camera_in,
                     const ActRequest& request, const ActConfig& config, std::map<int, ObjectGeometry>* geometry_cache) {
   if (prediction.label.empty() || prediction.label.size() != depth_mm.size())
@@ -178,9 +185,7 @@ ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm
                                 (request.task == Task::kPound ? "the peg's top" : request.task == Task::kCut
                                                                                      ? "a point of the string"
                                                                                      : "the beans") + ")");
-  const Camera camera = (camera_in.width == depth_mm.cols && camera_in.height == depth_mm.rows)
-                            ? camera_in
-                            : camera_in.resized(depth_mm.cols, depth_mm.rows);
+  const Camera camera = camera_in.resized(depth_mm.cols, depth_mm.rows);
   const ActOptions& o = config.act;
   ActOutcome out;
   const auto t0 = std::chrono::steady_clock::now();
@@ -204,8 +209,7 @@ ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm
   if (geometry_cache && geometry_cache->count(out.object)) {
     out.geometry = geometry_cache->at(out.object);
   } else {
-    out.geometry = object_geometry({box_pixels(object.box, prediction.label.cols, prediction.label.rows)},
-                                   prediction.label, depth_mm, camera, o.geometry);
+    out.geometry = detection_geometry(prediction, out.object, depth_mm, camera, o.geometry);
     if (geometry_cache) geometry_cache->emplace(out.object, out.geometry);
   }
 
@@ -269,7 +273,7 @@ ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm
       out.target = *request.target;
       break;
   }
-  const Eigen::Isometry3d flipped = carry * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ());
+  const Eigen::Isometry3d flipped = half_turned(carry);
   try {
     out.primitive = *build(carry);
     out.flipped = build(flipped);
@@ -385,8 +389,7 @@ nlohmann::json outcome_to_json(const ActOutcome& outcome, const train::Predictio
 cv::Mat render_act(const cv::Mat& bgr, const train::Prediction& prediction, const ActOutcome& outcome,
                    const Camera& camera_in) {
   cv::Mat out = datasets::render_label_overlay(bgr, prediction.label);
-  const Camera camera = (camera_in.width == out.cols && camera_in.height == out.rows) ? camera_in
-                                                                                      : camera_in.resized(out.cols, out.rows);
+  const Camera camera = camera_in.resized(out.cols, out.rows);
   const auto pixel = [&](const Eigen::Vector3d& p) -> std::optional<cv::Point> {
     const auto uv = camera.project_from_base(p);
     if (!uv) return std::nullopt;

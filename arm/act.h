@@ -84,6 +84,11 @@ struct ActOutcome {
   double geometry_seconds = 0, plan_seconds = 0;
 };
 
+// The geometry of detection `object` (index into the prediction's objects): the pixels of its box in the label map,
+// the depth (CV_16U mm, the label map's size) and the camera, resized to the depth's size when it differs.
+ObjectGeometry detection_geometry(const train::Prediction& prediction, int object, const cv::Mat& depth_mm,
+                                  const Camera& camera, const GeometryOptions& options);
+
 // Perception and geometry: the detection, its geometry, the target and the primitive (stage "perception" or
 // "geometry" when it stops; else ok with stage "geometry" done and no path yet). The prediction's label map and the
 // depth the camera gave (CV_16U mm) must be of one size; the camera is resized to it when it differs. Several tasks

@@ -16,6 +16,7 @@ Camera Camera::resized(int new_width, int new_height) const {
     throw std::invalid_argument("Camera::resized: size " + std::to_string(new_width) + "x" +
                                 std::to_string(new_height) + " is not positive");
   Camera out = *this;
+  if (new_width == width && new_height == height) return out;  // exactly itself (no round trip through the scale)
   out.intrinsics = datasets::scale_intrinsics(intrinsics, width, height, new_width, new_height);
   out.width = new_width;
   out.height = new_height;

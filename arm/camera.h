@@ -38,7 +38,7 @@ struct Camera {
   Eigen::Isometry3d base_from_camera = default_base_from_camera();
 
   // The same camera at another image size: focal lengths and centre scale with the image, the centre of the
-  // image staying the centre ((cx + 0.5) * s - 0.5, as sim::CameraIntrinsics::resized).
+  // image staying the centre ((cx + 0.5) * s - 0.5, as sim::CameraIntrinsics::resized); at its own size, itself.
   Camera resized(int new_width, int new_height) const;
 
   // Pixel (u, v) with depth z_mm (camera z) -> the point in the camera frame, metres.

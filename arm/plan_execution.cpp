@@ -14,10 +14,6 @@ struct Hand {
   Eigen::Vector3d picked_at = Eigen::Vector3d::Zero();      // the object's centroid then
 };
 
-Eigen::Isometry3d turned_half(const Eigen::Isometry3d& pose) {
-  return pose * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ());
-}
-
 Eigen::Isometry3d at(const Eigen::Vector3d& p) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.translation() = p;
@@ -105,7 +101,7 @@ PlannedSteps plan_steps(const pddl::Plan& plan, const SymbolicScene& scene,
         } else {
           return stop("geometry", o.name + " is not in view and no kept grasp says where to take it");
         }
-        if (turned[i]) grasp = turned_half(grasp);
+        if (turned[i]) grasp = half_turned(grasp);
         candidate = pick(grasp, options.primitives);
         hand_after = Hand{o.name, grasp, o.position.value_or(grasp.translation())};
       } else if (verb == "place-in" || verb == "place-on" || verb == "put-down") {

@@ -100,6 +100,10 @@ Primitive place(const char* name, const Eigen::Isometry3d& carry, const Eigen::V
 
 }  // namespace
 
+Eigen::Isometry3d half_turned(const Eigen::Isometry3d& base_from_tcp) {
+  return base_from_tcp * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ());
+}
+
 Primitive pick(const Eigen::Isometry3d& base_from_tcp_grasp, const PrimitiveOptions& o) {
   check_options(o);
   check_point(base_from_tcp_grasp.translation(), "grasp");

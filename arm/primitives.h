@@ -47,6 +47,10 @@ struct Primitive {
   GripperState gripper_at_start = GripperState::open;  // closed for the places: the object is already held
 };
 
+// The same grasp with the gripper turned half a turn about its approach axis (the fingers are symmetric): other
+// joint angles for it and for whatever it carries, where the first runs into a joint limit.
+Eigen::Isometry3d half_turned(const Eigen::Isometry3d& base_from_tcp);
+
 // approach_height straight above the grasp (the base's +z: the paper's grasps come from above), descend, close,
 // lift by lift_height. The point is the TCP itself; the contact is the grasp.
 Primitive pick(const Eigen::Isometry3d& base_from_tcp_grasp, const PrimitiveOptions& options = {});

@@ -51,11 +51,12 @@ bool relation_of(const pddl::Atom& r, const std::string& object) {
          r.args[0] == object;
 }
 
+// The object's in / on / held relations as text, "" when it has none (it stands on the table).
 std::string relations_of(const std::vector<pddl::Atom>& relations, const std::string& object) {
   std::string s;
   for (const auto& r : relations)
     if (relation_of(r, object)) s += (s.empty() ? "" : " ") + r.text();
-  return s.empty() ? "on the table" : s;
+  return s;
 }
 
 }  // namespace
@@ -200,9 +201,10 @@ MergeResult merge_kept_state(const SymbolicScene& seen, const KeptState& kept, c
       SceneObject keep = old;
       keep.detection = -1;
       scene.objects.push_back(keep);
+      const std::string where = relations_of(kept.relations, old.name);
       result.report.push_back("kept: '" + old.name + "' is not in view; last known " +
                               (old.position ? "at " + vector_text(*old.position) + ", " : "") +
-                              relations_of(kept.relations, old.name));
+                              (where.empty() ? "on the table" : where));
       continue;
     }
     SceneObject& now = scene.objects[match_of_kept[k]];
@@ -213,7 +215,7 @@ MergeResult merge_kept_state(const SymbolicScene& seen, const KeptState& kept, c
     if (d < options.match_distance || d == inf) {
       if (!now.position) now.position = old.position;
       now.kept_grasp = old.kept_grasp;
-    } else if (was != "on the table") {
+    } else if (!was.empty()) {
       moved.insert(old.name);
       std::ostringstream s;
       s.precision(3);
@@ -222,8 +224,10 @@ MergeResult merge_kept_state(const SymbolicScene& seen, const KeptState& kept, c
       result.report.push_back(s.str());
     }
   }
-  for (const auto& r : kept.relations)
-    if (!(relation_of(r, r.args.empty() ? "" : r.args[0]) && moved.count(r.args[0]))) scene.relations.push_back(r);
+  for (const auto& r : kept.relations) {
+    const bool moved_away = !r.args.empty() && moved.count(r.args[0]) && relation_of(r, r.args[0]);
+    if (!moved_away) scene.relations.push_back(r);
+  }
   for (const auto& p : kept.props)
     if (!scene.find_prop(p.name)) scene.props.push_back(p);
   // Facts about props or objects that are gone from both sides would name unknown objects in the problem.
