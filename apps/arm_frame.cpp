@@ -51,7 +51,6 @@ train::Prediction predict_frame(const train::ModelSource& source, const std::str
     *weights = inference;
     return eval::read_prediction(inference, frame.image.bgr.size());
   }
-  source.check(command);
   train::PredictorOptions options;
   options.overrides = overrides;
   const train::Predictor predictor = train::Predictor::from_source(source, command, options);

@@ -49,9 +49,7 @@ void run_act(const ActArgs& args) {
   std::string weights;
   const train::Prediction prediction =
       predict_frame({args.run, args.config, args.weights}, args.inference, args.set, frame, "act", &weights);
-  // The frame's time: its inference, then the chain from here (not loading the model).
-  const auto t0 = std::chrono::steady_clock::now() - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                         std::chrono::duration<double>(prediction.seconds));
+  const auto t0 = std::chrono::steady_clock::now();
   const arm::ActOutcome outcome =
       arm::act_on_frame(prediction, image.depth, camera, request, config, config.arm.ready);
 
@@ -67,7 +65,8 @@ void run_act(const ActArgs& args) {
       if (!written.ok) throw std::runtime_error("act: writing the trajectory: " + written.error);
     }
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The frame's time: its inference, then the chain (not loading the model).
+  const double seconds = prediction.seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   fs::create_directories(args.out);
   eval::write_prediction(fs::path(args.out) / "inference", prediction, image.bgr,
