@@ -100,9 +100,9 @@ Registration act_command("act", "One RGB-D frame to an arm motion: infer, geomet
                                                  "(detections.json, label.png)");
   sub.add_option("--rgb", args->rgb, "colour image")->required();
   sub.add_option("--depth", args->depth, "its depth map, 16-bit PNG in mm (default: <stem>_depth.png beside it)");
-  sub.add_option("--do", args->task, "grasp | contain | support | pound | cut | scoop")
+  sub.add_option("--do", args->task, "grasp | wrap-grasp | contain | support | pound | cut | scoop")
       ->required()
-      ->check(CLI::IsMember({"grasp", "contain", "support", "pound", "cut", "scoop"}));
+      ->check(CLI::IsMember({"grasp", "wrap-grasp", "contain", "support", "pound", "cut", "scoop"}));
   sub.add_option("--target", args->target, "x,y,z in the base frame (m): pound's peg, cut's string, scoop's beans");
   sub.add_option("--destination", args->destination, "scoop: where the beans go (default: 15 cm beside --target in y)");
   sub.add_option("--arm", args->arm_config, "arm, camera and act config (default: built in, as configs/arm/panda.yaml)");

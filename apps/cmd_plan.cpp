@@ -155,9 +155,7 @@ void run_frame(const PlanArgs& args) {
       if (detector.model().config().detector != "classes")
         throw std::invalid_argument("plan: --detector-run " + args.detector_run + " is not a class-aware model "
                                     "(model.detector: classes)");
-      const train::Prediction detected = detector.predict(frame.image.bgr, frame.image.depth, frame.rgb);
-      for (const auto& o : detected.objects)
-        classes.push_back({datasets::umd_categories().at(o.category).name, o.box, o.objectness});
+      classes = arm::class_detections(detector.predict(frame.image.bgr, frame.image.depth, frame.rgb));
     }
     std::vector<Box> boxes;
     for (const auto& o : prediction.objects) boxes.push_back(o.box);

@@ -110,6 +110,7 @@ ActOptions parse_act(const YAML::Node& node, const std::string& file) {
 std::vector<int> needed_affordances(Task task) {
   switch (task) {
     case Task::kGrasp: return {datasets::kGrasp};
+    case Task::kWrapGrasp: return {datasets::kWrapGrasp};
     case Task::kContain: return {datasets::kContain};
     case Task::kSupport: return {datasets::kSupport};
     case Task::kPound: return {datasets::kGrasp, datasets::kPound};
@@ -132,14 +133,15 @@ nlohmann::json pose_json(const Eigen::Isometry3d& pose) {
 }  // namespace
 
 Task parse_task(const std::string& name) {
-  for (Task t : {Task::kGrasp, Task::kContain, Task::kSupport, Task::kPound, Task::kCut, Task::kScoop})
+  for (Task t : {Task::kGrasp, Task::kWrapGrasp, Task::kContain, Task::kSupport, Task::kPound, Task::kCut, Task::kScoop})
     if (name == task_name(t)) return t;
-  throw std::invalid_argument("unknown task '" + name + "' (grasp, contain, support, pound, cut, scoop)");
+  throw std::invalid_argument("unknown task '" + name + "' (grasp, wrap-grasp, contain, support, pound, cut, scoop)");
 }
 
 const char* task_name(Task task) {
   switch (task) {
     case Task::kGrasp: return "grasp";
+    case Task::kWrapGrasp: return "wrap-grasp";
     case Task::kContain: return "contain";
     case Task::kSupport: return "support";
     case Task::kPound: return "pound";
@@ -221,8 +223,8 @@ ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm
     return out;
   };
   Eigen::Isometry3d carry = Eigen::Isometry3d::Identity();
-  if (needed.front() == datasets::kGrasp) {
-    out.grasp = grasp_target(out.geometry, datasets::kGrasp);
+  if (needed.front() == datasets::kGrasp || needed.front() == datasets::kWrapGrasp) {
+    out.grasp = grasp_target(out.geometry, needed.front());
     if (!out.grasp->ok()) return fail_geometry("grasp", out.grasp->message);
     carry = out.grasp->base_from_tcp;
   } else {
@@ -235,7 +237,8 @@ ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm
   // The primitive for a grasp (or carry) pose; built twice, the second time with the gripper turned half a turn.
   const auto build = [&](const Eigen::Isometry3d& grasp) -> std::optional<Primitive> {
     switch (request.task) {
-      case Task::kGrasp: return pick(grasp, o.primitives);
+      case Task::kGrasp:
+      case Task::kWrapGrasp: return pick(grasp, o.primitives);
       case Task::kContain: return place_in(grasp, out.place->position, o.held_point, o.primitives);
       case Task::kSupport: return place_on(grasp, out.place->position, o.held_point, o.primitives);
       case Task::kPound: return pound(grasp, out.functional->point, *request.target, o.primitives);
@@ -251,6 +254,7 @@ ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm
   };
   switch (request.task) {
     case Task::kGrasp:
+    case Task::kWrapGrasp:
       out.target = out.grasp->position;
       break;
     case Task::kContain:

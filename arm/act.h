@@ -28,8 +28,10 @@
 
 namespace affctx::arm {
 
-enum class Task { kGrasp, kContain, kSupport, kPound, kCut, kScoop };
-Task parse_task(const std::string& name);  // "grasp" | "contain" | "support" | "pound" | "cut" | "scoop"
+// kWrapGrasp: a pick at the wrap-grasp region (a mug's or a bottle's body held around), as kGrasp at a handle.
+enum class Task { kGrasp, kWrapGrasp, kContain, kSupport, kPound, kCut, kScoop };
+// "grasp" | "wrap-grasp" | "contain" | "support" | "pound" | "cut" | "scoop"
+Task parse_task(const std::string& name);
 const char* task_name(Task task);
 bool task_needs_target(Task task);  // pound, cut, scoop: the peg, the string, the beans
 

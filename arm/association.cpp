@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "datasets/json_file.h"
+#include "datasets/umd_format.h"
 
 namespace affctx::arm {
 
@@ -41,6 +42,13 @@ std::vector<ClassDetection> read_class_detections(const std::filesystem::path& f
     out.push_back(std::move(c));
   }
   return out;
+}
+
+std::vector<ClassDetection> class_detections(const train::Prediction& prediction) {
+  std::vector<ClassDetection> classes;
+  for (const auto& o : prediction.objects)
+    if (o.category >= 0) classes.push_back({datasets::umd_categories().at(static_cast<size_t>(o.category)).name, o.box, o.objectness});
+  return classes;
 }
 
 Association associate(const std::vector<Box>& objects, const std::vector<ClassDetection>& classes,

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "layers/boxes.h"
+#include "train/predictor.h"
 
 namespace affctx::arm {
 
@@ -23,6 +24,10 @@ struct ClassDetection {
 // Throws std::runtime_error naming the file and the entry for a missing key, a box that is not four finite numbers
 // with x2 >= x1 and y2 >= y1, or a score outside [0, 1].
 std::vector<ClassDetection> read_class_detections(const std::filesystem::path& file);
+
+// A class-aware model's detections (model.detector: classes) as class boxes: each object's category name, box and
+// score.
+std::vector<ClassDetection> class_detections(const train::Prediction& prediction);
 
 struct AssociationOptions {
   double min_iou = 0.5;         // a pair overlaps at least this much

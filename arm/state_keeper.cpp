@@ -144,8 +144,9 @@ MergeResult merge_kept_state(const SymbolicScene& seen, const KeptState& kept, c
   scene.objects = seen.objects;
   scene.props = seen.props;
   const double inf = std::numeric_limits<double>::infinity();
+  // Horizontal: an object let go of over a container or a support falls into or onto it, which is not moving it.
   const auto distance = [&](const SceneObject& a, const SceneObject& b) {
-    return a.position && b.position ? (*a.position - *b.position).norm() : inf;
+    return a.position && b.position ? (*a.position - *b.position).head<2>().norm() : inf;
   };
 
   // Match each kept object to the nearest unmatched seen one that may be it.

@@ -44,8 +44,9 @@ void save_kept_state(const std::filesystem::path& file, const KeptState& state);
 KeptState load_kept_state(const std::filesystem::path& file);
 
 struct MergeOptions {
-  double match_distance = 0.05;  // m: a seen object within this of a kept one is the same (class unknown), or has
-                                 // not moved (class known)
+  // m, horizontally (what the arm let go of over a container falls into it, which is not moving it): a seen object
+  // within this of a kept one is the same (class unknown), or has not moved (class known)
+  double match_distance = 0.05;
 };
 
 struct MergeResult {
