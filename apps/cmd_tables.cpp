@@ -6,26 +6,12 @@
 #include <memory>
 
 #include "apps/command.h"
+#include "apps/data_dir.h"
 #include "eval/aggregate.h"
 #include "eval/tables.h"
 
 namespace affctx::apps {
 namespace {
-
-// The published numbers travel with the binary: next to it in a build tree, in ../share in an install, or where
-// `make install` put them.
-std::vector<std::filesystem::path> data_dir_candidates() {
-  std::vector<std::filesystem::path> dirs;
-  std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    dirs.push_back(exe.parent_path() / "share" / "affctx" / "data");
-    dirs.push_back(exe.parent_path().parent_path() / "share" / "affctx" / "data");
-  }
-  dirs.push_back(std::filesystem::path(AFFCTX_INSTALLED_DATA_DIR) / "data");  // CMake installs eval/data there
-  dirs.push_back(std::filesystem::path(AFFCTX_INSTALLED_DATA_DIR));
-  return dirs;
-}
 
 struct TablesOptions {
   std::vector<std::string> runs;
@@ -46,8 +32,7 @@ Registration reg("tables", "regenerate the paper's three vision tables from eval
       ->check(CLI::IsMember(eval::table_keys()));
   sub.callback([opt] {
     const auto format = eval::parse_table_format(opt->format);
-    const std::filesystem::path data_dir =
-        opt->data_dir.empty() ? eval::find_data_dir(data_dir_candidates()) : std::filesystem::path(opt->data_dir);
+    const std::filesystem::path data_dir = published_data_dir(opt->data_dir);
     const auto published = eval::read_paper_tables(data_dir / "paper_tables.csv");
     std::vector<eval::EvaluatedRun> runs;
     for (const auto& dir : opt->runs) runs.push_back(eval::read_evaluated_run(dir));

@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "apps/command.h"
+#include "arm/trial_checks.h"
 #include "datasets/atomic_file.h"
 #include "datasets/frame_io.h"
 #include "eval/prediction_io.h"
@@ -32,26 +33,16 @@ struct TabletopArgs {
 };
 
 // The scene's ground truth as a perfect detector would give it: an `affctx infer` folder (one detection per object,
-// its box the tight box of its instance pixels, its affordances counted on the true label map inside the box) and a
+// its box the tight box of its instance pixels, its affordances counted on its own pixels of the true label map) and a
 // class-aware detector's JSON (each object's category, the same box, score 1). `affctx plan` and `affctx act` take
 // them with --inference and --detections, so the planning and arm chain can be run without a model's errors.
 void write_truth(const affctx::sim::TabletopScene& scene, const affctx::sim::TabletopFrame& frame,
                  const std::filesystem::path& dir, const std::string& stem) {
-  affctx::train::Prediction truth;
-  truth.label = frame.label;
+  std::vector<std::string> categories;
+  const affctx::train::Prediction truth = affctx::arm::truth_prediction(scene, frame, &categories);
   nlohmann::json classes = nlohmann::json::array();
-  for (const auto& o : scene.objects) {
-    cv::Mat mask = frame.instance == o.instance;
-    if (cv::countNonZero(mask) == 0) continue;  // hidden behind another object
-    const cv::Rect r = cv::boundingRect(mask);
-    affctx::train::PredictedObject object;
-    object.box = {static_cast<float>(r.x), static_cast<float>(r.y), static_cast<float>(r.x + r.width - 1),
-                  static_cast<float>(r.y + r.height - 1)};
-    object.objectness = 1;
-    affctx::train::count_affordances(truth.label, {}, object);
-    truth.objects.push_back(object);
-    classes.push_back({{"class", o.category}, {"box", object.box}, {"score", 1.0}});
-  }
+  for (size_t i = 0; i < truth.objects.size(); ++i)
+    classes.push_back({{"class", categories[i]}, {"box", truth.objects[i].box}, {"score", 1.0}});
   const std::string rgb = (dir / (stem + "_rgb.jpg")).string(), depth = (dir / (stem + "_depth.png")).string();
   affctx::eval::write_prediction(dir / (stem + "_truth"), truth, frame.bgr, {rgb, depth, "ground truth"}, false);
   affctx::write_file_atomically(dir / (stem + "_classes.json"), classes.dump(1) + "\n");

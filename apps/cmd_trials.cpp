@@ -1,0 +1,176 @@
+// affctx trials: the paper's manipulation trials on rendered table-tops with the simulated arm (arm/trials.h).
+//   affctx trials --run [NAME=]R [--baseline-run [NAME=]R2 ...] [--ground-truth] [--detector-run D]
+//                 --scenario seen|multiple|unseen|task|pddl|all [--trials 10] [--seed S] [--out DIR]
+// Every method runs on the same scenes. Prints the tables (Perc / Plan / Act per object and method, the paper's
+// published row first) and the failure kinds; writes DIR/tables.md, tables.tex, failures.md, trials.jsonl (one
+// JSON record per trial) and, unless --no-pictures, DIR/pictures/<scenario>/<row>/<method>_<trial>.jpg.
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "apps/command.h"
+#include "apps/data_dir.h"
+#include "arm/trial_report.h"
+#include "arm/trials.h"
+#include "datasets/atomic_file.h"
+#include "datasets/frame_io.h"
+#include "train/progress.h"
+
+namespace affctx::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TrialsArgs {
+  std::string run, detector_run, scenario = "all", out = "trials", arm_config, data_dir;
+  std::vector<std::string> baselines;
+  bool ground_truth = false, no_pictures = false;
+  int trials = 10;
+  uint64_t seed = 1;
+  double grasp_slip = 0, pose_jitter = 0, yaw_jitter = 0;
+};
+
+// "NAME=DIR" or "DIR" (named after its folder).
+std::pair<std::string, std::string> named_run(const std::string& text) {
+  const size_t eq = text.find('=');
+  if (eq != std::string::npos && eq > 0) return {text.substr(0, eq), text.substr(eq + 1)};
+  return {fs::path(text).lexically_normal().filename().string(), text};
+}
+
+std::string slug(const std::string& text) {
+  std::string out;
+  for (char c : text) out += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return out;
+}
+
+void run_trials(const TrialsArgs& args) {
+  if (args.trials < 1) throw std::invalid_argument("trials: --trials must be at least 1");
+  if (args.run.empty() && !args.ground_truth)
+    throw std::invalid_argument("trials: give --run R (a trained model) or --ground-truth (or both)");
+  const std::vector<arm::TrialCase> cases = arm::trial_cases(args.scenario);
+  const auto paper = arm::read_paper_manipulation(published_data_dir(args.data_dir) / "paper_manipulation.csv");
+
+  arm::TrialOptions options;
+  options.seed = args.seed;
+  if (!args.arm_config.empty()) options.config = arm::load_act_config(args.arm_config);
+  options.grasp_slip = args.grasp_slip;
+  options.pose_jitter = args.pose_jitter;
+  options.yaw_jitter_deg = args.yaw_jitter;
+  options.pictures = !args.no_pictures;
+
+  // The methods: each run's affordance detector; the class-aware detector for the compound tasks.
+  std::vector<std::unique_ptr<train::Predictor>> predictors;
+  std::shared_ptr<train::Predictor> detector;
+  if (!args.detector_run.empty()) {
+    detector = std::make_shared<train::Predictor>(train::Predictor::from_run(args.detector_run));
+    if (detector->model().config().detector != "classes")
+      throw std::invalid_argument("trials: --detector-run " + args.detector_run +
+                                  " is not a class-aware model (model.detector: classes)");
+  }
+  std::vector<arm::TrialMethod> methods;
+  std::vector<std::string> runs;
+  if (!args.run.empty()) runs.push_back(args.run);
+  runs.insert(runs.end(), args.baselines.begin(), args.baselines.end());
+  for (const auto& text : runs) {
+    const auto [name, dir] = named_run(text);
+    predictors.push_back(std::make_unique<train::Predictor>(train::Predictor::from_run(dir)));
+    const train::Predictor* p = predictors.back().get();
+    arm::TrialMethod m;
+    m.name = name;
+    m.predict = [p](const cv::Mat& bgr, const cv::Mat& depth) { return p->predict(bgr, depth); };
+    // A class-aware run names its own detections; others take the --detector-run's classes.
+    const train::Predictor* classes = p->model().config().detector == "classes" ? p : detector.get();
+    if (classes)
+      m.classes = [classes](const cv::Mat& bgr, const cv::Mat& depth) {
+        return arm::class_detections(classes->predict(bgr, depth));
+      };
+    std::cout << "method " << name << ": " << p->weights().string()
+              << (classes ? std::string(", classes from ") + (classes == p ? "itself" : args.detector_run)
+                          : std::string(", no class-aware detector (the compound tasks fail Perception)"))
+              << "\n";
+    methods.push_back(std::move(m));
+  }
+  if (args.ground_truth) methods.push_back({"ground truth", {}, {}});
+  std::vector<std::string> method_names;
+  for (const auto& m : methods) method_names.push_back(m.name);
+
+  const fs::path out = args.out;
+  fs::create_directories(out);
+  train::ProgressOptions po;
+  po.total_iterations = static_cast<int64_t>(cases.size()) * args.trials;
+  po.log_every = 10;
+  train::Progress progress(std::cout, po);
+  std::vector<arm::TrialResult> results;
+  std::string jsonl;
+  const auto t0 = std::chrono::steady_clock::now();
+  int64_t done = 0;
+  for (const arm::TrialCase& c : cases) {
+    for (int k = 0; k < args.trials; ++k) {
+      const auto ts = std::chrono::steady_clock::now();
+      const sim::TabletopScene scene = arm::trial_scene(c, k, args.seed);
+      const sim::TabletopFrame frame = sim::render_tabletop(scene);
+      for (const auto& m : methods) {
+        arm::TrialResult r = arm::run_trial(c, k, scene, frame, m, options);
+        if (options.pictures && !r.picture.empty()) {
+          const fs::path picture = out / "pictures" / c.scenario /
+                                   (slug(c.row) + (c.similar.empty() ? "" : c.similar == "yes" ? "_similar" : "_dissimilar")) /
+                                   (slug(m.name) + "_" + std::to_string(k + 1) + ".jpg");
+          fs::create_directories(picture.parent_path());
+          datasets::write_image_atomically(picture, r.picture);
+          r.log["picture"] = fs::relative(picture, out).string();
+          r.picture.release();
+        }
+        jsonl += r.log.dump() + "\n";
+        results.push_back(std::move(r));
+      }
+      ++done;
+      progress.update(done, {{"act", static_cast<double>(results.back().act)}}, std::nan(""),
+                      std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count());
+    }
+    write_file_atomically(out / "trials.jsonl", jsonl);  // a stopped run keeps the cases it finished
+  }
+  progress.finish();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  const std::string md = arm::trial_tables(results, method_names, paper, arm::TableFormat::kMarkdown);
+  const std::string failures = arm::failure_table(results, method_names);
+  write_file_atomically(out / "tables.md", md);
+  write_file_atomically(out / "tables.tex", arm::trial_tables(results, method_names, paper, arm::TableFormat::kLatex));
+  write_file_atomically(out / "failures.md", failures);
+  std::cout << "\n" << md << "Failures:\n\n" << failures << "\n"
+            << results.size() << " trials (" << done << " scenes x " << methods.size() << " method(s)) in "
+            << train::format_duration(seconds) << " -> " << out.string() << "/ (tables.md, tables.tex, failures.md, "
+            << "trials.jsonl" << (options.pictures ? ", pictures/" : "") << ")\n";
+}
+
+Registration trials_command(
+    "trials", "The paper's manipulation trials on rendered table-tops with the simulated arm: Perc / Plan / Act tables",
+    [](CLI::App& sub) {
+      auto args = std::make_shared<TrialsArgs>();
+      sub.add_option("--run", args->run, "the affordance detector: a training run folder, NAME=DIR to name it");
+      sub.add_option("--baseline-run", args->baselines, "more runs to compare on the same scenes (repeatable, NAME=DIR)");
+      sub.add_flag("--ground-truth", args->ground_truth, "also a perfect detector (the scene's truth): the chain alone");
+      sub.add_option("--detector-run", args->detector_run,
+                     "a class-aware run (model.detector: classes) naming the objects in the compound tasks");
+      sub.add_option("--scenario", args->scenario, "seen | multiple | unseen | task | pddl | all")
+          ->capture_default_str()
+          ->check(CLI::IsMember({"seen", "multiple", "unseen", "task", "pddl", "all"}));
+      sub.add_option("--trials", args->trials, "trials per object")->capture_default_str();
+      sub.add_option("--seed", args->seed, "scene seed (same seed, same scenes)")->capture_default_str();
+      sub.add_option("--out", args->out, "output folder")->capture_default_str();
+      sub.add_option("--arm", args->arm_config, "arm, camera and act config (default: built in)");
+      sub.add_option("--data-dir", args->data_dir, "folder holding paper_manipulation.csv (default: installed)");
+      sub.add_flag("--no-pictures", args->no_pictures, "write no per-trial pictures");
+      sub.add_option("--grasp-slip", args->grasp_slip, "noise: m, the object's slip in the hand at each grasp (sd)")
+          ->capture_default_str();
+      sub.add_option("--pose-jitter", args->pose_jitter, "noise: m, objects moving between perception and action (sd)")
+          ->capture_default_str();
+      sub.add_option("--yaw-jitter", args->yaw_jitter, "noise: degrees, objects turning between perception and action (sd)")
+          ->capture_default_str();
+      sub.callback([args] { run_trials(*args); });
+    });
+
+}  // namespace
+}  // namespace affctx::apps
