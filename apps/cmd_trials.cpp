@@ -111,8 +111,10 @@ void run_trials(const TrialsArgs& args) {
       const auto ts = std::chrono::steady_clock::now();
       const sim::TabletopScene scene = arm::trial_scene(c, k, args.seed);
       const sim::TabletopFrame frame = sim::render_tabletop(scene);
+      double acted = 0;
       for (const auto& m : methods) {
         arm::TrialResult r = arm::run_trial(c, k, scene, frame, m, options);
+        acted += r.act;
         if (options.pictures && !r.picture.empty()) {
           const fs::path picture = out / "pictures" / c.scenario /
                                    (slug(c.row) + (c.similar.empty() ? "" : c.similar == "yes" ? "_similar" : "_dissimilar")) /
@@ -126,7 +128,8 @@ void run_trials(const TrialsArgs& args) {
         results.push_back(std::move(r));
       }
       ++done;
-      progress.update(done, {{"act", static_cast<double>(results.back().act)}}, std::nan(""),
+      // The running share of trials done (all methods) over the last scenes.
+      progress.update(done, {{"done", acted / static_cast<double>(methods.size())}}, std::nan(""),
                       std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count());
     }
     write_file_atomically(out / "trials.jsonl", jsonl);  // a stopped run keeps the cases it finished

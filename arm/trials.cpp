@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <tuple>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
@@ -486,6 +487,9 @@ void run_compound(TrialResult& r, sim::TabletopScene scene, sim::TabletopFrame f
   const std::vector<Phase> phases = compound_phases(r.c, goal_rng);
   std::vector<TrueObject> objects = true_objects(scene, config.act.world_from_base);
   std::optional<KeptState> kept;
+  // What the earlier phases truly did: (verb, object, place) as indices into `objects`.
+  std::vector<std::tuple<std::string, int, int>> true_relations;
+  std::map<std::string, int> earlier_truth;  // the last phase's names and the true objects they stood for
   std::vector<SweptSample> all_samples;
   train::Prediction prediction;
   nlohmann::json phase_logs = nlohmann::json::array();
@@ -527,7 +531,10 @@ void run_compound(TrialResult& r, sim::TabletopScene scene, sim::TabletopFrame f
       const ObjectGeometry g = detection_geometry(prediction, static_cast<int>(i), frame.depth, camera, config.act.geometry);
       positions.push_back(g.object_points > 0 ? std::optional<Eigen::Vector3d>(g.object_centroid) : std::nullopt);
       geometry.emplace(static_cast<int>(i), g);
-      truth_of_detection.push_back(box_object(prediction.objects[i].box, frame.instance, objects));
+      // The object it is: the box's (IoU >= 0.5), else the one most of its labelled pixels lie on.
+      int k = box_object(prediction.objects[i].box, frame.instance, objects);
+      if (k < 0) k = detection_object(prediction, static_cast<int>(i), -1, frame.instance, objects);
+      truth_of_detection.push_back(k);
     }
     SymbolicScene symbolic = scene_from_prediction(prediction, categories, positions);
     for (const auto& o : objects)
@@ -537,15 +544,14 @@ void run_compound(TrialResult& r, sim::TabletopScene scene, sim::TabletopFrame f
       plog["state_keeper"] = merged.report;
       symbolic = std::move(merged.scene);
     }
-    // The names the planner knows, and the true object each stands for (a kept object: the one it was).
+    // The names the planner knows, and the true object each stands for (a kept object: the one its name stood
+    // for in the phase before).
     std::map<std::string, int> truth_of_name;
     for (const auto& o : symbolic.objects) {
       if (o.detection >= 0) truth_of_name[o.name] = truth_of_detection[static_cast<size_t>(o.detection)];
-      else if (kept)
-        for (size_t k = 0; k < objects.size(); ++k)
-          if (o.position && (objects[k].centre() - *o.position).norm() < 0.08 && objects[k].category == o.name.substr(0, o.name.find('-')))
-            truth_of_name[o.name] = static_cast<int>(k);
+      else if (earlier_truth.count(o.name)) truth_of_name[o.name] = earlier_truth[o.name];
     }
+    earlier_truth = truth_of_name;
     plog["objects"] = nlohmann::json::object();
     for (const auto& [name, k] : truth_of_name) plog["objects"][name] = k >= 0 ? objects[k].name : "";
     // Perception holds when the goal's objects are named and are what they are called, and the affordances the
@@ -598,13 +604,24 @@ void run_compound(TrialResult& r, sim::TabletopScene scene, sim::TabletopFrame f
     }
     plog["plan"] = nlohmann::json::array();
     for (const auto& s : planned.search.plan.steps) plog["plan"].push_back(s.text());
+    // The true scene under the same names: each named object's true affordances, and where the earlier phases
+    // truly put things (not what the state keeper believes).
     SymbolicScene true_symbolic = symbolic;
+    std::map<int, std::string> name_of_truth;
     for (auto& o : true_symbolic.objects) {
       const auto it = truth_of_name.find(o.name);
-      if (it == truth_of_name.end() || it->second < 0) continue;
+      if (it == truth_of_name.end() || it->second < 0) {  // a detection of no object: nothing to grasp or fill
+        o.affordances.fill(false);
+        continue;
+      }
+      name_of_truth.emplace(it->second, o.name);
       for (int a = 1; a <= datasets::kNumAffordances; ++a)
         o.affordances[static_cast<size_t>(a - 1)] = objects[static_cast<size_t>(it->second)].has(a);
     }
+    true_symbolic.relations.clear();
+    for (const auto& [verb, object, place] : true_relations)
+      if (name_of_truth.count(object) && name_of_truth.count(place))
+        true_symbolic.relations.push_back({verb, {name_of_truth[object], name_of_truth[place]}});
     const pddl::Problem true_problem =
         pddl::parse_problem(problem_pddl(true_symbolic, goal), affordance_domain(), "trial-truth");
     const pddl::Validation valid = pddl::validate(affordance_domain(), true_problem, planned.search.plan);
@@ -620,22 +637,36 @@ void run_compound(TrialResult& r, sim::TabletopScene scene, sim::TabletopFrame f
     Replay rp = replay(arm, truth_of_name, objects, options, noise);
     all_samples.insert(all_samples.end(), rp.samples.begin(), rp.samples.end());
     phase_logs.push_back(plog);
-    // The plan's grasps judged on the truth where the fingers will close (each object's first pick, from where it
-    // stood before the plan): a grasp off the true handle is a wrong plan.
+    // The plan's motions judged on the truth before they run: each object's first grasp where the fingers will
+    // close (from where it stood before the plan), and each tool's true region along its planned use, carried at
+    // that grasp. A grasp off the true handle or a tool use that misses is a wrong plan.
     std::set<std::string> checked;
+    std::map<std::string, Eigen::Isometry3d> tcp_from_tool;  // per picked name, the true object in the hand
     for (const StepExecution& step : run.steps) {
       const std::string& verb = step.step.action;
-      if ((verb != "pick" && verb != "pick-from" && verb != "pick-off") || step.step.args.empty() ||
-          !checked.insert(step.step.args[0]).second)
-        continue;
+      if (step.step.args.empty()) continue;
       const auto it = truth_of_name.find(step.step.args[0]);
-      const int close = event_waypoint(step.primitive, GripperEvent::close);
-      if (it == truth_of_name.end() || it->second < 0 || close < 0) continue;
+      if (it == truth_of_name.end() || it->second < 0) continue;
       const TrueObject& o = objects[static_cast<size_t>(it->second)];
-      const Check g = check_grasp(o, grasp_affordance(o), step.primitive.waypoints[static_cast<size_t>(close)].base_from_tcp,
-                                  options.checks);
-      if (!g.ok) {
-        fail(r, "plan", g.kind, at + "planned " + step.step.text() + ": " + g.message);
+      Check check;
+      check.ok = true;
+      if (verb == "pick" || verb == "pick-from" || verb == "pick-off") {
+        const int close = event_waypoint(step.primitive, GripperEvent::close);
+        if (close < 0 || !checked.insert(step.step.args[0]).second) continue;
+        const Eigen::Isometry3d& grasp = step.primitive.waypoints[static_cast<size_t>(close)].base_from_tcp;
+        check = check_grasp(o, grasp_affordance(o), grasp, options.checks);
+        tcp_from_tool[step.step.args[0]] = grasp.inverse() * o.base_from_object;
+      } else if (verb == "pound-with" || verb == "cut-with" || verb == "scoop-with") {
+        // (scoop-with T P): the tool, then the prop.
+        const int prop = find_category(objects, verb == "pound-with" ? "peg" : verb == "cut-with" ? "string" : "beans");
+        if (prop < 0 || !tcp_from_tool.count(step.step.args[0])) continue;
+        std::vector<Eigen::Isometry3d> poses;
+        for (const auto& tcp : swept_waypoints(step.primitive, 0)) poses.push_back(tcp * tcp_from_tool[step.step.args[0]]);
+        const int use = verb == "pound-with" ? datasets::kPound : verb == "cut-with" ? datasets::kCut : datasets::kScoop;
+        check = check_tool_use(o, use, poses, objects[static_cast<size_t>(prop)], options.checks);
+      }
+      if (!check.ok) {
+        fail(r, "plan", check.kind, at + "planned " + step.step.text() + ": " + check.message);
         return picture();
       }
     }
@@ -658,6 +689,14 @@ void run_compound(TrialResult& r, sim::TabletopScene scene, sim::TabletopFrame f
     for (const auto& step : planned.search.plan.steps)
       for (const auto& a : step.args)
         if (truth_of_name.count(a) && truth_of_name[a] >= 0) touched.push_back(truth_of_name[a]);
+    // And whatever the fingers reach for, whichever detection the plan called it.
+    for (const StepExecution& step : run.steps) {
+      const int close = event_waypoint(step.primitive, GripperEvent::close);
+      if (close < 0) continue;
+      const Eigen::Vector3d p = step.primitive.waypoints[static_cast<size_t>(close)].base_from_tcp.translation();
+      for (size_t k = 0; k < objects.size(); ++k)
+        if (objects[k].box().exteriorDistance(p) < 0.01) touched.push_back(static_cast<int>(k));
+    }
     const Check collision = check_collisions(rp.samples, objects, touched, options.checks);
     if (!collision.ok) {
       fail(r, "act", collision.kind, at + collision.message);
@@ -680,7 +719,7 @@ void run_compound(TrialResult& r, sim::TabletopScene scene, sim::TabletopFrame f
     } else {
       const int object = find_category(objects, phase.object);
       const int affordance = phase.verb == "in" ? datasets::kContain : datasets::kSupport;
-      task.kind = phase.verb == "in" ? "place-off-region" : "place-off-region";
+      task.kind = "place-off-region";
       for (const auto& place : phase.places) {
         const int p = find_category(objects, place);
         if (p < 0 || object < 0) continue;
@@ -688,7 +727,10 @@ void run_compound(TrialResult& r, sim::TabletopScene scene, sim::TabletopFrame f
         const Eigen::AlignedBox3d b = held.box();
         const Eigen::Vector3d bottom(b.center().x(), b.center().y(), b.min().z());
         task = check_place(objects[static_cast<size_t>(p)], affordance, bottom, b.center(), options.checks);
-        if (task.ok) break;
+        if (task.ok) {
+          true_relations.emplace_back(phase.verb, object, p);
+          break;
+        }
       }
     }
     if (!task.ok) {
