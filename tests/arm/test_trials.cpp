@@ -370,6 +370,36 @@ TEST(Trials, CompoundTaskWithTheTruthAndWithoutClasses) {
   EXPECT_EQ(none.failure, "not-named") << none.message;
 }
 
+// Execution noise fails Act, never the stages before it: the plan was right, the world or the hand moved.
+TEST(Trials, ExecutionNoiseFailsAct) {
+  const TrialCase hammer = find_case("task", "hammer");
+  const TrialCase knife = find_case("seen", "knife", "yes");
+  TrialOptions slip;
+  slip.grasp_slip = 0.08;  // the hammer slides along the fingers by 8 cm (sd) when grasped
+  TrialOptions jitter;
+  jitter.pose_jitter = 0.05;  // objects move 5 cm (sd) between perception and execution
+  jitter.yaw_jitter_deg = 20;
+  int slipped = 0, moved = 0;
+  for (int k = 0; k < 4; ++k) {
+    const sim::TabletopScene a = trial_scene(hammer, k, 1);
+    const sim::TabletopFrame fa = sim::render_tabletop(a);
+    ASSERT_TRUE(run_trial(hammer, k, a, fa, truth_method(), {}).act) << "no noise, trial " << k;
+    const TrialResult rs = run_trial(hammer, k, a, fa, truth_method(), slip);
+    EXPECT_TRUE(rs.perception && rs.plan) << rs.message;
+    slipped += !rs.act;
+    const sim::TabletopScene b = trial_scene(knife, k, 1);
+    const sim::TabletopFrame fb = sim::render_tabletop(b);
+    const TrialResult rj = run_trial(knife, k, b, fb, truth_method(), jitter);
+    EXPECT_TRUE(rj.perception && rj.plan) << rj.message;
+    if (!rj.act) {
+      ++moved;
+      EXPECT_EQ(rj.stage, "act");
+    }
+  }
+  EXPECT_GT(slipped, 0) << "an 8 cm slip along the handle should move the head off the peg";
+  EXPECT_GT(moved, 0) << "5 cm of motion should take a handle from between the fingers";
+}
+
 TEST(Trials, DeterministicPerSeed) {
   const TrialCase cut = find_case("task", "knife");
   const sim::TabletopScene a = trial_scene(cut, 2, 7), b = trial_scene(cut, 2, 7);
