@@ -79,7 +79,8 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
     scored.pred_label = prediction.label;
     scored.gt_label = raw.label;
     if (ranked) {
-      scored.prob = std::move(prediction.probability);
+      // Multi's ranked maps combine its rank branches; the others' probability maps are their ranked output.
+      scored.prob = std::move(prediction.ranked.empty() ? prediction.probability : prediction.ranked);
       scored.gt_rank = std::move(raw.ranks);
     }
     const bool overlay = report_options.overlay_every > 0 && i % report_options.overlay_every == 0;

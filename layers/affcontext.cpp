@@ -310,6 +310,32 @@ Tensor mirror_image(const Tensor& image) {
 
 }  // namespace
 
+Tensor combine_rank_probabilities(const std::vector<Tensor>& probs) {
+  if (probs.empty()) throw std::invalid_argument("combine_rank_probabilities: no branches");
+  const Tensor& first = probs.front();
+  check_shape(first.dim() == 4 && first.size(1) == kNumAffordances + 1, "combine_rank_probabilities",
+              "each branch must be [D, 8, M, M], got " + shape_str(first.shape()));
+  const int64_t d_count = first.size(0), plane = first.size(2) * first.size(3);
+  for (const Tensor& p : probs)
+    check_shape(p.shape() == first.shape(), "combine_rank_probabilities",
+                "the branches' shapes differ: " + shape_str(p.shape()) + " and " + shape_str(first.shape()));
+  Tensor out({d_count, kNumAffordances, first.size(2), first.size(3)});
+  float* o = out.data();
+  for (int64_t d = 0; d < d_count; ++d)
+    for (int a = 0; a < kNumAffordances; ++a) {
+      float* dst = o + (d * kNumAffordances + a) * plane;
+      std::fill(dst, dst + plane, 0.f);
+      float weight = 1.f;
+      for (const Tensor& p : probs) {
+        const float* src = p.data() + (d * (kNumAffordances + 1) + a + 1) * plane;
+        for (int64_t i = 0; i < plane; ++i) dst[i] += weight * src[i];
+        weight *= 0.5f;
+      }
+      for (int64_t i = 0; i < plane; ++i) dst[i] = std::min(dst[i], 1.f);
+    }
+  return out;
+}
+
 AffordanceMaps AffContext::infer(const Tensor& image, float image_scale, int out_h, int out_w,
                                  ForwardProfile* profile) const {
   check_shape(image.dim() == 4 && image.size(0) == 1 && image.size(1) == 3, "AffContext::infer",
@@ -328,11 +354,13 @@ AffordanceMaps AffContext::infer(const Tensor& image, float image_scale, int out
     };
     average(pasted.background, mirrored.background);
     for (int a = 0; a < kNumAffordances; ++a) average(pasted.probability[a], mirrored.probability[a]);
+    for (size_t a = 0; a < pasted.ranked.size(); ++a) average(pasted.ranked[a], mirrored.ranked[a]);
   }
 
   AffordanceMaps maps;
   maps.label = cv::Mat::zeros(out_h, out_w, CV_8UC1);
   maps.probability = std::move(pasted.probability);
+  maps.ranked = std::move(pasted.ranked);
   maps.detections = std::move(pasted.detections);
   if (maps.detections.empty()) return maps;
   for (int y = 0; y < out_h; ++y) {
@@ -377,6 +405,8 @@ AffContext::PastedMaps AffContext::paste_detections(const Tensor& image, float i
   PastedMaps maps;
   maps.background = cv::Mat(out_h, out_w, CV_32FC1, cv::Scalar(1.0f));
   for (int a = 0; a < kNumAffordances; ++a) maps.probability.push_back(cv::Mat::zeros(out_h, out_w, CV_32FC1));
+  if (c.multi)
+    for (int a = 0; a < kNumAffordances; ++a) maps.ranked.push_back(cv::Mat::zeros(out_h, out_w, CV_32FC1));
   if (proposals.boxes.empty()) return maps;
 
   // ---- detections: score (objectness, or the best class), box decode, NMS, threshold ----
@@ -421,11 +451,16 @@ AffContext::PastedMaps AffContext::paste_detections(const Tensor& image, float i
 
   std::vector<Box> det_boxes;
   for (int i : chosen) det_boxes.push_back(boxes[i]);
-  // ---- masks: [D, 8, M, M] probabilities from the (rank-1) mask branch ----
+  // ---- masks: [D, 8, M, M] probabilities from the (rank-1) mask branch; Multi's ranked maps from all ----
   if (profile) profile->mask_rois = static_cast<int>(det_boxes.size());
   timer.restart(part(&ForwardProfile::mask));
-  const Variable logits = masks_.front()->forward(roi_align(features, det_boxes, ro));
-  const Tensor probs = softmax(logits, 1).value();
+  const Variable mask_features = roi_align(features, det_boxes, ro);
+  std::vector<Tensor> branch_probs;
+  for (size_t r = 0; r < (c.multi ? masks_.size() : size_t{1}); ++r)
+    branch_probs.push_back(softmax(masks_[r]->forward(mask_features), 1).value());
+  const Tensor& probs = branch_probs.front();
+  std::optional<Tensor> ranked;
+  if (c.multi) ranked = combine_rank_probabilities(branch_probs);
   timer.restart(part(&ForwardProfile::targets));
   const int m = static_cast<int>(probs.size(2));
 
@@ -459,6 +494,15 @@ AffContext::PastedMaps AffContext::paste_detections(const Tensor& image, float i
         cv::max(target, pasted, target);
       }
     }
+    if (ranked)
+      for (int a = 0; a < kNumAffordances; ++a) {
+        const cv::Mat channel(m, m, CV_32FC1,
+                              const_cast<float*>(ranked->data() + (static_cast<int64_t>(d) * kNumAffordances + a) * m * m));
+        cv::Mat resized;
+        cv::resize(channel, resized, cv::Size(bw, bh), 0, 0, cv::INTER_LINEAR);
+        cv::Mat target = maps.ranked[a](roi);
+        cv::max(target, resized(cv::Rect(0, 0, roi.width, roi.height)), target);
+      }
   }
   return maps;
 }

@@ -61,8 +61,16 @@ struct ForwardProfile {
 struct AffordanceMaps {
   cv::Mat label;                          // CV_8UC1 [out_h, out_w]: argmax, background where no detection
   std::vector<cv::Mat> probability;       // 7 x CV_32FC1 [out_h, out_w]: max over overlapping detections
+  // Multi only (empty otherwise): its rank branches combined into one map per affordance for the ranked protocol
+  // (combine_rank_probabilities), pasted like `probability`. The label map stays the rank-1 branch's argmax.
+  std::vector<cv::Mat> ranked;
   std::vector<Detection> detections;
 };
+
+// Multi's rank branches as one ranked map per affordance: probs[r] is branch r+1's softmax [D, 8, M, M] (channel 0
+// the background); the result [D, 7, M, M] is min(1, sum_r 2^-r probs[r][:, a+1]) (r from 0): a pixel where the
+// affordance is the first-ranked one reads 1, second-ranked 1/2, third 1/4, halving as the ranked score's weights.
+Tensor combine_rank_probabilities(const std::vector<Tensor>& probs);
 
 class AffContext : public Module {
  public:
@@ -87,6 +95,7 @@ class AffContext : public Module {
   struct PastedMaps {
     cv::Mat background;
     std::vector<cv::Mat> probability;
+    std::vector<cv::Mat> ranked;  // Multi only
     std::vector<Detection> detections;
   };
   PastedMaps paste_detections(const Tensor& image, float image_scale, int out_h, int out_w,

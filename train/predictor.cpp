@@ -108,6 +108,7 @@ Prediction Predictor::predict(const cv::Mat& bgr, const cv::Mat& depth, const st
                    [](const PredictedObject& a, const PredictedObject& b) { return a.objectness > b.objectness; });
   out.label = std::move(maps.label);
   out.probability = std::move(maps.probability);
+  out.ranked = std::move(maps.ranked);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

@@ -34,6 +34,9 @@ struct Prediction {
   std::vector<PredictedObject> objects;  // by objectness, highest first
   cv::Mat label;                         // CV_8UC1, frame size, 0 background, 1..7 affordance ids
   std::vector<cv::Mat> probability;      // 7 x CV_32FC1, frame size; [a] is affordance id a+1
+  // Multi only (empty otherwise): its three rank branches combined per affordance (layers/affcontext.h:
+  // combine_rank_probabilities), what the ranked protocol scores; `probability` and `label` are the rank-1 branch's.
+  std::vector<cv::Mat> ranked;
   cv::Rect zoom_window;                  // the second pass's window; empty when there was none
   bool support_plane_found = true;       // depth_mode table: false when the frame's depth showed no plane
   double seconds = 0;                    // preprocessing and inference

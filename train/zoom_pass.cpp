@@ -33,6 +33,10 @@ AffordanceMaps zoom_pass(const AffContext& model, const cv::Mat& input, const da
     first.probability[a] = first.probability[a].clone();
     second.probability[a].copyTo(first.probability[a](window));
   }
+  for (size_t a = 0; a < first.ranked.size() && a < second.ranked.size(); ++a) {
+    first.ranked[a] = first.ranked[a].clone();
+    second.ranked[a].copyTo(first.ranked[a](window));
+  }
   for (Detection d : second.detections) {
     d.box = {d.box[0] + window.x, d.box[1] + window.y, d.box[2] + window.x, d.box[3] + window.y};
     first.detections.push_back(d);
