@@ -1,22 +1,14 @@
 #include "arm/trial_report.h"
 
+#include "datasets/csv_file.h"
+
 #include <algorithm>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <stdexcept>
 
 namespace affctx::arm {
 namespace {
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) fields.push_back(field);
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
-  return fields;
-}
 
 int count_field(const std::string& text, const std::string& where) {
   size_t used = 0;
@@ -51,22 +43,15 @@ std::string latex_escape(const std::string& s) {
 }  // namespace
 
 std::vector<PaperTrialRow> read_paper_manipulation(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error("cannot open the published manipulation results " + file.string());
   std::vector<PaperTrialRow> rows;
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#' || line.rfind("table,object", 0) == 0) continue;
-    const std::string where = file.string() + ":" + std::to_string(line_no);
-    const std::vector<std::string> f = split(line);
-    if (f.size() != 8) throw std::runtime_error(where + ": expected 8 columns, found " + std::to_string(f.size()));
-    PaperTrialRow row{f[0], f[1], f[2], f[3], f[4], count_field(f[5], where), count_field(f[6], where),
-                      count_field(f[7], where)};
+  for (const datasets::CsvRow& csv : datasets::read_csv_rows(file, "the published manipulation results")) {
+    const std::vector<std::string>& f = csv.fields;
+    if (f.size() == 8 && f[0] == "table" && f[1] == "object") continue;  // a header line
+    if (f.size() != 8) throw std::runtime_error(csv.where + ": expected 8 columns, found " + std::to_string(f.size()));
+    PaperTrialRow row{f[0], f[1], f[2], f[3], f[4], count_field(f[5], csv.where), count_field(f[6], csv.where),
+                      count_field(f[7], csv.where)};
     if (!(row.perception >= row.plan && row.plan >= row.act))
-      throw std::runtime_error(where + ": the stages must not grow (perception >= plan >= act)");
+      throw std::runtime_error(csv.where + ": the stages must not grow (perception >= plan >= act)");
     rows.push_back(std::move(row));
   }
   return rows;

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "datasets/csv_file.h"
 #include "datasets/provenance.h"
 
 #include <algorithm>
@@ -15,15 +16,6 @@ namespace affctx::eval {
 namespace {
 
 constexpr int kPublishedColumns = 13;  // table,method,attention,attribute,7 scores,average,source
-
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) fields.push_back(field);
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
-  return fields;
-}
 
 // A laid-out table, format-neutral: the renderers below only decide the punctuation.
 struct Layout {
@@ -153,17 +145,10 @@ std::pair<AffordanceScores, std::optional<double>> read_score_table(const nlohma
 }  // namespace
 
 std::vector<PublishedRow> read_paper_tables(const std::filesystem::path& csv_path) {
-  std::ifstream in(csv_path);
-  if (!in) throw std::runtime_error("cannot open the published tables " + csv_path.string());
   std::vector<PublishedRow> rows;
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    const std::string where = csv_path.string() + ":" + std::to_string(line_no);
-    const auto f = split_csv_line(line);
+  for (const datasets::CsvRow& csv : datasets::read_csv_rows(csv_path, "the published tables")) {
+    const std::string& where = csv.where;
+    const std::vector<std::string>& f = csv.fields;
     if (static_cast<int>(f.size()) != kPublishedColumns) {
       throw std::runtime_error(where + ": expected " + std::to_string(kPublishedColumns) + " columns, found " +
                                std::to_string(f.size()));
