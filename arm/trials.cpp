@@ -6,8 +6,8 @@
 #include <limits>
 #include <map>
 #include <set>
-#include <tuple>
 #include <stdexcept>
+#include <tuple>
 
 #include <opencv2/imgproc.hpp>
 
@@ -20,7 +20,6 @@
 #include "arm/task_planning.h"
 #include "datasets/label_overlay.h"
 #include "datasets/umd_format.h"
-#include "sim/colour.h"
 
 namespace affctx::arm {
 namespace {
@@ -133,11 +132,11 @@ struct Replay {
   std::vector<Eigen::Isometry3d> final_poses;                  // per true object
   std::map<int, std::vector<Eigen::Isometry3d>> held_poses;    // per true object, its poses while held
   std::vector<Check> grasps;                                   // per closing on an object, in order
-  std::vector<int> grasped;                                    // the object of each
 };
 
+// grasp_on: the affordance every grasp is judged on (0: the object's handle, else its wrap-grasp region).
 Replay replay(const SimulatedArm& arm, const std::map<std::string, int>& object_of_name,
-              std::vector<TrueObject>& objects, const TrialOptions& options, Rng& noise, int grasp_on = 0) {
+              const std::vector<TrueObject>& objects, const TrialOptions& options, Rng& noise, int grasp_on = 0) {
   Replay r;
   for (const auto& o : objects) r.final_poses.push_back(o.base_from_object);
   int held = -1;
@@ -154,12 +153,11 @@ Replay replay(const SimulatedArm& arm, const std::map<std::string, int>& object_
       held = it == object_of_name.end() ? -1 : it->second;
       if (held >= 0) {
         const TrueObject& o = objects[static_cast<size_t>(held)];
-        Check g = check_grasp(o, grasp_on ? grasp_on : grasp_affordance(o), s.base_from_tcp, options.checks);
+        const Check g = check_grasp(o, grasp_on ? grasp_on : grasp_affordance(o), s.base_from_tcp, options.checks);
         r.grasps.push_back(g);
-        r.grasped.push_back(held);
-        if (!g.ok) held = -1;  // the fingers close beside it, or it slips out: it stays
         sim_at_grasp = s.base_from_held;
-        true_at_grasp = r.final_poses[static_cast<size_t>(std::max(held, 0))];
+        true_at_grasp = r.final_poses[static_cast<size_t>(held)];
+        if (!g.ok) held = -1;  // the fingers close beside it, or it slips out: it stays
         if (held >= 0 && options.grasp_slip > 0) {
           // A slip along the handle in the hand (the TCP's x axis: along the fingers' pads).
           const Eigen::Vector3d slip = s.base_from_tcp.linear().col(0) * noise.normal(0, options.grasp_slip);
@@ -183,7 +181,7 @@ Replay replay(const SimulatedArm& arm, const std::map<std::string, int>& object_
 }
 
 // The trial's picture: the prediction over the frame with the chosen points, the arm's path projected, the stage
-// reached; the true labels beside it.
+// reached; beside it the frame with the true regions outlined.
 cv::Mat trial_picture(const sim::TabletopFrame& frame, const train::Prediction& prediction, const ActOutcome* outcome,
                       const Camera& camera, const std::vector<SweptSample>& samples, const TrialResult& r) {
   cv::Mat left = outcome ? render_act(frame.bgr, prediction, *outcome, camera)
@@ -256,9 +254,7 @@ void run_single(TrialResult& r, const sim::TabletopScene& scene, const sim::Tabl
   std::vector<TrueObject> objects = true_objects(scene, config.act.world_from_base);
   const int target = 0;  // the case's object is the scene's first
   const int prop = r.c.prop.empty() ? -1 : find_category(objects, r.c.prop);
-  std::vector<std::string> categories;
-  const train::Prediction prediction = method.truth() ? truth_prediction(scene, frame, &categories)
-                                                      : method.predict(frame.bgr, frame.depth);
+  const train::Prediction prediction = method.truth() ? truth_prediction(scene, frame) : method.predict(frame.bgr, frame.depth);
   ActRequest request;
   request.task = parse_task(r.c.task);
   // The peg's or the string's position comes from a fiducial marker in the paper: here, the truth.
