@@ -47,7 +47,8 @@ std::vector<ClassDetection> read_class_detections(const std::filesystem::path& f
 std::vector<ClassDetection> class_detections(const train::Prediction& prediction) {
   std::vector<ClassDetection> classes;
   for (const auto& o : prediction.objects)
-    if (o.category >= 0) classes.push_back({datasets::umd_categories().at(static_cast<size_t>(o.category)).name, o.box, o.objectness});
+    if (o.category >= 0)
+      classes.push_back({datasets::umd_categories().at(static_cast<size_t>(o.category)).name, o.box, o.objectness});
   return classes;
 }
 
