@@ -5,6 +5,7 @@
 #include <cmath>
 #include <optional>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 #include <stdexcept>
 
 #include "autograd/flops.h"
@@ -99,7 +100,142 @@ class PartTimer {
   Clock::time_point start_;
 };
 
+// What f computes, charged to one part of the profile (nothing without a profile).
+template <class F>
+auto timed(ForwardProfile* profile, PartCost ForwardProfile::*part, F&& f) {
+  PartTimer timer(profile ? &(profile->*part) : nullptr);
+  return f();
+}
+
+// ---- forward_train's stages ----
+
+// L_rpn: the anchors' targets for the ground-truth box (sampled from rng), the RPN's classification and box losses.
+void add_rpn_losses(const AffContextConfig& c, const RpnOutput& rpn, const std::vector<Box>& anchors,
+                    const std::vector<Box>& gt_boxes, int height, int width, Rng& rng, ForwardProfile* profile,
+                    LossTerms& out) {
+  const AnchorTargets targets = timed(profile, &ForwardProfile::targets, [&] {
+    AnchorTargetOptions at;
+    at.positive_iou = static_cast<float>(c.rpn_positive_iou);
+    at.negative_iou = static_cast<float>(c.rpn_negative_iou);
+    at.batch_size = c.rpn_batch;
+    at.fg_fraction = static_cast<float>(c.rpn_fg_fraction);
+    return compute_anchor_targets(anchors, gt_boxes, height, width, at, rng);
+  });
+  PartTimer timer(profile ? &profile->losses : nullptr);
+  out.add("rpn_cls", softmax_cross_entropy(rpn.logits, targets.labels, -1), c.w_rpn_cls);
+  out.add("rpn_bbox",
+          smooth_l1(rpn.deltas, targets.bbox_targets, c.rpn_sigma, targets.inside_weights, targets.outside_weights,
+                    1.0),
+          c.w_rpn_bbox);
+}
+
+// The second stage's input, constants for it: the RPN's proposals and the RoIs sampled among them (from rng),
+// labelled with the object's class for a class-aware detector.
+ProposalTargets sample_second_stage(const AffContextConfig& c, const RpnOutput& rpn, const std::vector<Box>& anchors,
+                                    const GroundTruth& gt, const std::vector<Box>& gt_boxes, int height, int width,
+                                    float image_scale, Rng& rng) {
+  NoGradGuard no_grad;
+  ProposalOptions po{c.rpn_pre_nms_train, c.rpn_post_nms_train, static_cast<float>(c.rpn_nms),
+                     static_cast<float>(c.rpn_min_size)};
+  const Proposals proposals = generate_proposals(Tensor::from_data({rpn.logits.size(0)},
+                                                                   object_probabilities(rpn.logits.value()).data(),
+                                                                   rpn.logits.size(0)),
+                                                 rpn.deltas.value(), anchors, height, width, image_scale, po);
+  ProposalTargetOptions pt;
+  pt.rois_per_image = c.rois_per_image;
+  pt.fg_fraction = static_cast<float>(c.roi_fg_fraction);
+  pt.fg_iou = static_cast<float>(c.roi_fg_iou);
+  pt.bg_iou_hi = static_cast<float>(c.roi_bg_iou_hi);
+  pt.bg_iou_lo = static_cast<float>(c.roi_bg_iou_lo);
+  ProposalTargets rois = sample_rois(proposals.boxes, gt_boxes, pt, rng);
+  if (c.class_aware()) assign_roi_classes(rois, {gt.category}, c.detection_classes());
+  return rois;
+}
+
+// L_det: the RoIs' classification and their class-specific (or agnostic) box regression.
+void add_detection_losses(const AffContextConfig& c, const DetectionOutput& det, const ProposalTargets& rois,
+                          ForwardProfile* profile, LossTerms& out) {
+  PartTimer timer(profile ? &profile->losses : nullptr);
+  const int num_rois = static_cast<int>(rois.rois.size());
+  out.add("cls", softmax_cross_entropy(det.classification, rois.labels, -1), c.w_cls);
+  if (c.class_specific_bbox) {
+    out.add("bbox", smooth_l1(det.deltas, rois.bbox_targets, 1.0, rois.bbox_inside_weights, rois.bbox_outside_weights,
+                              num_rois), c.w_bbox);
+  } else {
+    out.add("bbox", smooth_l1(det.deltas, rois.bbox_targets_agnostic, 1.0, rois.bbox_inside_weights_agnostic,
+                              rois.bbox_outside_weights_agnostic, num_rois), c.w_bbox);
+  }
+}
+
+// The auxiliary attribute task: lambda2 / N sum_i BCE(attribute_i) over the foreground RoIs, each RoI's target
+// the object's affordances.
+void add_attribute_loss(const AffContextConfig& c, const DetectionOutput& det, const ProposalTargets& rois,
+                        const GroundTruth& gt, ForwardProfile* profile, LossTerms& out) {
+  PartTimer timer(profile ? &profile->losses : nullptr);
+  Tensor targets({rois.num_fg, kNumAffordances});
+  for (int i = 0; i < rois.num_fg; ++i)
+    for (int a = 0; a < kNumAffordances; ++a) targets[i * kNumAffordances + a] = gt.attributes[a];
+  out.add("attribute",
+          bce_with_logits(slice(det.attribute, 0, 0, rois.num_fg), targets, Tensor(),
+                          static_cast<double>(rois.num_fg) * kNumAffordances),
+          c.w_attribute);
+}
+
+// L_aff: each mask branch on the foreground RoIs against its targets (the label map; Multi: the label map of its
+// rank; KL: the ranks' distribution), summed over the branches.
+void add_mask_losses(const AffContextConfig& c, const std::vector<std::unique_ptr<MaskBranch>>& masks,
+                     const Variable& features, const ProposalTargets& rois, const GroundTruth& gt,
+                     ForwardProfile* profile, LossTerms& out) {
+  const std::vector<Box> fg_rois(rois.rois.begin(), rois.rois.begin() + rois.num_fg);
+  const std::vector<Box> fg_objects(rois.num_fg, gt.box);
+  const Variable mask_features =
+      timed(profile, &ForwardProfile::mask, [&] { return roi_align(features, fg_rois, roi_options(c)); });
+  const int m = c.mask_size();
+  const bool ignore_outside = c.mask_outside_box == "ignore";
+  Variable mask_loss;
+  for (size_t r = 0; r < masks.size(); ++r) {
+    const Variable logits = timed(profile, &ForwardProfile::mask, [&] { return masks[r]->forward(mask_features); });
+    Variable loss;
+    if (c.mask_loss == "kl") {
+      const Tensor target = timed(profile, &ForwardProfile::targets, [&] {
+        return compute_ranked_mask_targets(gt.ranks, fg_rois, fg_objects, m, ignore_outside);
+      });
+      loss = timed(profile, &ForwardProfile::losses, [&] { return kl_div(logits, target, 1); });
+    } else {
+      const std::vector<int> labels = timed(profile, &ForwardProfile::targets, [&] {
+        const cv::Mat& target_map = c.multi ? rank_label_map(gt.ranks, static_cast<int>(r) + 1) : gt.label;
+        return compute_mask_labels(target_map, fg_rois, fg_objects, m, ignore_outside);
+      });
+      loss = timed(profile, &ForwardProfile::losses, [&] { return softmax_cross_entropy(logits, labels, -1); });
+    }
+    mask_loss = mask_loss.defined() ? add(mask_loss, loss) : loss;
+  }
+  PartTimer timer(profile ? &profile->losses : nullptr);
+  out.add("mask", mask_loss, c.w_mask);
+}
+
 }  // namespace
+
+LossTerms::LossTerms(const std::vector<std::string>& names) {
+  for (const std::string& name : names) terms.emplace_back(name, Variable());
+}
+
+void LossTerms::add(const std::string& name, const Variable& value, double weight) {
+  for (auto& [term, variable] : terms)
+    if (term == name) {
+      if (variable.defined()) throw std::logic_error("LossTerms: term '" + name + "' added twice");
+      variable = mul_scalar(value, weight);
+      total = total.defined() ? affctx::add(total, variable) : variable;
+      return;
+    }
+  throw std::logic_error("LossTerms: the model has no loss term '" + name + "'");
+}
+
+double LossTerms::value(const std::string& name) const {
+  for (const auto& [term, variable] : terms)
+    if (term == name) return variable.defined() ? variable.item() : 0.0;
+  throw std::out_of_range("LossTerms: no loss term '" + name + "'");
+}
 
 std::string AffContextConfig::variant_name() const {
   if (class_aware()) {
@@ -122,36 +258,47 @@ std::string AffContextConfig::variant_name() const {
   return "Obj-wise";
 }
 
+namespace {
+
+// validate()'s walk over the settings: each one within its range or among its choices.
+struct SettingChecker {
+  static void fail(const std::string& key, const std::string& why) {
+    throw std::invalid_argument("model." + key + ": " + why);
+  }
+  template <class T>
+  void number(const char* key, const T& value, T lo, T hi) {
+    if (!(value >= lo && value <= hi)) {
+      std::ostringstream s;
+      s << "must be in [" << lo << ", " << hi << "], got " << value;
+      fail(key, s.str());
+    }
+  }
+  void choice(const char* key, const std::string& value, const std::vector<std::string>& choices) {
+    if (std::find(choices.begin(), choices.end(), value) != choices.end()) return;
+    std::string list;
+    for (const auto& c : choices) list += (list.empty() ? "'" : ", '") + c + "'";
+    fail(key, "expected one of " + list + ", got '" + value + "'");
+  }
+  void flag(const char*, const bool&) {}
+  void list(const char* key, const std::vector<double>& value) {
+    if (value.empty()) fail(key, "must not be empty");
+  }
+  void deconv(const char* key, const DeconvSpec& d) {
+    if (d.kernel < 1 || d.stride < 1 || d.pad < 0) fail(key, "expected [kernel, stride, pad] with kernel, stride >= 1");
+  }
+};
+
+}  // namespace
+
 void AffContextConfig::validate() const {
-  auto fail = [](const std::string& field, const std::string& why) {
-    throw std::invalid_argument("model." + field + ": " + why);
-  };
-  if (detector != "objectness" && detector != "classes")
-    fail("detector", "expected 'objectness' or 'classes', got '" + detector + "'");
-  if (mask_loss != "ce" && mask_loss != "kl") fail("mask_loss", "expected 'ce' or 'kl', got '" + mask_loss + "'");
-  if (mask_deconv != "full" && mask_deconv != "grouped")
-    fail("mask_deconv", "expected 'full' or 'grouped', got '" + mask_deconv + "'");
+  SettingChecker checker;
+  visit_settings(*this, checker);
+  // What must agree across settings.
   if (mask_deconv == "grouped" && mask_fine_channels > 0 && mask_channels % mask_fine_channels != 0)
-    fail("mask_deconv", "grouped needs mask_channels (" + std::to_string(mask_channels) +
-                            ") divisible by mask_fine_channels (" + std::to_string(mask_fine_channels) + ")");
-  if (attention_softmax != "paper" && attention_softmax != "code")
-    fail("attention_softmax", "expected 'paper' or 'code', got '" + attention_softmax + "'");
-  if (mask_outside_box != "background" && mask_outside_box != "ignore")
-    fail("mask_outside_box", "expected 'background' or 'ignore', got '" + mask_outside_box + "'");
-  if (attention_alpha != "scalar" && attention_alpha != "per_channel")
-    fail("attention_alpha", "expected 'scalar' or 'per_channel', got '" + attention_alpha + "'");
-  if (backbone_width <= 0 || backbone_width > 4) fail("backbone_width", "must be in (0, 4]");
-  if (input_std <= 0) fail("input_std", "must be > 0");
-  if (norm != "none" && norm != "group") fail("norm", "expected 'none' or 'group', got '" + norm + "'");
-  if (norm_groups < 1) fail("norm_groups", "must be >= 1");
-  if (backbone_pools < 1 || backbone_pools > 4) fail("backbone_pools", "must be in [1, 4]");
-  if (anchor_scales.empty() || anchor_ratios.empty()) fail("anchor_scales", "anchor scales and ratios must be non-empty");
-  if (multi && multi_ranks < 1) fail("multi_ranks", "must be >= 1");
-  if (roi_size < 1) fail("roi_size", "must be >= 1");
-  if (attention_size() < 1 || mask_size() < 1) fail("deconv1", "the deconvolutions give an empty mask");
-  if (rois_per_image < 1) fail("rois_per_image", "must be >= 1");
-  if (roi_fg_fraction <= 0 || roi_fg_fraction > 1) fail("roi_fg_fraction", "must be in (0, 1]");
-  if (dropout < 0 || dropout >= 1) fail("dropout", "must be in [0, 1)");
+    SettingChecker::fail("mask_deconv", "grouped needs mask_channels (" + std::to_string(mask_channels) +
+                                            ") divisible by mask_fine_channels (" + std::to_string(mask_fine_channels) +
+                                            ")");
+  if (attention_size() < 1 || mask_size() < 1) SettingChecker::fail("deconv1", "the deconvolutions give an empty mask");
 }
 
 AffContext::AffContext(const AffContextConfig& config, Rng& rng) : config_(config) {
@@ -172,125 +319,48 @@ AffContext::AffContext(const AffContextConfig& config, Rng& rng) : config_(confi
   }
 }
 
+std::vector<std::string> AffContext::loss_term_names() const {
+  std::vector<std::string> names{"rpn_cls", "rpn_bbox", "cls", "bbox"};
+  if (config_.attribute) names.push_back("attribute");
+  names.push_back("mask");
+  return names;
+}
+
 LossTerms AffContext::forward_train(const Tensor& image, float image_scale, const GroundTruth& gt, Rng& rng,
                                      ForwardProfile* profile) const {
   check_shape(image.dim() == 4 && image.size(0) == 1 && image.size(1) == 3, "AffContext::forward_train",
               "image must be [1, 3, H, W], got " + shape_str(image.shape()));
-  const int height = static_cast<int>(image.size(2)), width = static_cast<int>(image.size(3));
   const AffContextConfig& c = config_;
-  if (profile) *profile = ForwardProfile{};
-  auto part = [profile](PartCost ForwardProfile::*member) { return profile ? &(profile->*member) : nullptr; };
-  LossTerms out;
-  auto add_term = [&](const std::string& name, const Variable& v, double weight) {
-    Variable w = mul_scalar(v, weight);
-    out.terms.emplace_back(name, w);
-    out.total = out.total.defined() ? add(out.total, w) : w;
-  };
-
-  PartTimer timer(part(&ForwardProfile::backbone));
-  Variable features = backbone_->forward(Variable(image));
-  timer.restart(part(&ForwardProfile::rpn));
-  const RpnOutput rpn = rpn_->forward(features);
-  timer.restart(part(&ForwardProfile::targets));
-  const std::vector<Box> anchors = shift_anchors(base_anchors_, rpn.height, rpn.width, c.feat_stride());
-  const std::vector<Box> gt_boxes{gt.box};
   if (c.class_aware() && (gt.category < 0 || gt.category >= kNumObjectCategories))
     throw std::invalid_argument("AffContext::forward_train: model.detector: classes needs the object's category in "
                                 "[0, " + std::to_string(kNumObjectCategories) + "), got " +
                                 std::to_string(gt.category));
+  if (profile) *profile = ForwardProfile{};
+  const int height = static_cast<int>(image.size(2)), width = static_cast<int>(image.size(3));
+  const std::vector<Box> gt_boxes{gt.box};
+  LossTerms out(loss_term_names());
 
-  // ---- L_rpn ----
-  AnchorTargetOptions at;
-  at.positive_iou = static_cast<float>(c.rpn_positive_iou);
-  at.negative_iou = static_cast<float>(c.rpn_negative_iou);
-  at.batch_size = c.rpn_batch;
-  at.fg_fraction = static_cast<float>(c.rpn_fg_fraction);
-  const AnchorTargets anchor_targets = compute_anchor_targets(anchors, gt_boxes, height, width, at, rng);
-  timer.restart(part(&ForwardProfile::losses));
-  add_term("rpn_cls", softmax_cross_entropy(rpn.logits, anchor_targets.labels, -1), c.w_rpn_cls);
-  add_term("rpn_bbox",
-           smooth_l1(rpn.deltas, anchor_targets.bbox_targets, c.rpn_sigma, anchor_targets.inside_weights,
-                     anchor_targets.outside_weights, 1.0),
-           c.w_rpn_bbox);
-
-  // ---- proposals and RoI sampling (constants for the second stage) ----
-  timer.restart(part(&ForwardProfile::targets));
-  ProposalTargets rois;
-  {
-    NoGradGuard no_grad;
-    ProposalOptions po{c.rpn_pre_nms_train, c.rpn_post_nms_train, static_cast<float>(c.rpn_nms),
-                       static_cast<float>(c.rpn_min_size)};
-    const Proposals proposals = generate_proposals(Tensor::from_data({rpn.logits.size(0)},
-                                                                     object_probabilities(rpn.logits.value()).data(),
-                                                                     rpn.logits.size(0)),
-                                                   rpn.deltas.value(), anchors, height, width, image_scale, po);
-    ProposalTargetOptions pt;
-    pt.rois_per_image = c.rois_per_image;
-    pt.fg_fraction = static_cast<float>(c.roi_fg_fraction);
-    pt.fg_iou = static_cast<float>(c.roi_fg_iou);
-    pt.bg_iou_hi = static_cast<float>(c.roi_bg_iou_hi);
-    pt.bg_iou_lo = static_cast<float>(c.roi_bg_iou_lo);
-    rois = sample_rois(proposals.boxes, gt_boxes, pt, rng);
-    if (c.class_aware()) assign_roi_classes(rois, {gt.category}, c.detection_classes());
-  }
-  const int num_rois = static_cast<int>(rois.rois.size());
+  // The stages, in the order they draw from `rng`: anchor sampling, RoI sampling, the detection head's dropout.
+  const Variable features = timed(profile, &ForwardProfile::backbone, [&] { return backbone_->forward(Variable(image)); });
+  const RpnOutput rpn = timed(profile, &ForwardProfile::rpn, [&] { return rpn_->forward(features); });
+  const std::vector<Box> anchors = timed(profile, &ForwardProfile::targets, [&] {
+    return shift_anchors(base_anchors_, rpn.height, rpn.width, c.feat_stride());
+  });
+  add_rpn_losses(c, rpn, anchors, gt_boxes, height, width, rng, profile, out);
+  const ProposalTargets rois = timed(profile, &ForwardProfile::targets, [&] {
+    return sample_second_stage(c, rpn, anchors, gt, gt_boxes, height, width, image_scale, rng);
+  });
   if (profile) {
-    profile->detection_rois = num_rois;
+    profile->detection_rois = static_cast<int>(rois.rois.size());
     profile->mask_rois = rois.num_fg;
   }
-
-  // ---- L_det ----
-  const RoIAlignOptions ro = roi_options(c);
-  timer.restart(part(&ForwardProfile::detection));
-  const DetectionOutput det = detection_->forward(roi_align(features, rois.rois, ro), rng);
-  timer.restart(part(&ForwardProfile::losses));
-  add_term("cls", softmax_cross_entropy(det.classification, rois.labels, -1), c.w_cls);
-  if (c.class_specific_bbox) {
-    add_term("bbox", smooth_l1(det.deltas, rois.bbox_targets, 1.0, rois.bbox_inside_weights,
-                               rois.bbox_outside_weights, num_rois), c.w_bbox);
-  } else {
-    add_term("bbox", smooth_l1(det.deltas, rois.bbox_targets_agnostic, 1.0, rois.bbox_inside_weights_agnostic,
-                               rois.bbox_outside_weights_agnostic, num_rois), c.w_bbox);
-  }
+  const DetectionOutput det = timed(profile, &ForwardProfile::detection, [&] {
+    return detection_->forward(roi_align(features, rois.rois, roi_options(c)), rng);
+  });
+  add_detection_losses(c, det, rois, profile, out);
   if (rois.num_fg == 0) return out;  // nothing to learn masks or attributes from (only possible without a gt box)
-
-  std::vector<Box> fg_rois(rois.rois.begin(), rois.rois.begin() + rois.num_fg);
-  std::vector<Box> fg_objects(rois.num_fg, gt.box);
-  if (det.attribute.defined()) {
-    // lambda2 / N sum_i BCE(attribute_i), averaged over the foreground RoIs.
-    Tensor targets({rois.num_fg, kNumAffordances});
-    for (int i = 0; i < rois.num_fg; ++i)
-      for (int a = 0; a < kNumAffordances; ++a) targets[i * kNumAffordances + a] = gt.attributes[a];
-    add_term("attribute",
-             bce_with_logits(slice(det.attribute, 0, 0, rois.num_fg), targets, Tensor(),
-                             static_cast<double>(rois.num_fg) * kNumAffordances),
-             c.w_attribute);
-  }
-
-  // ---- L_aff ----
-  timer.restart(part(&ForwardProfile::mask));
-  const Variable mask_features = roi_align(features, fg_rois, ro);
-  const int m = c.mask_size();
-  const bool ignore_outside = c.mask_outside_box == "ignore";
-  Variable mask_loss;
-  for (size_t r = 0; r < masks_.size(); ++r) {
-    timer.restart(part(&ForwardProfile::mask));
-    const Variable logits = masks_[r]->forward(mask_features);  // [F, 8, M, M]
-    timer.restart(part(&ForwardProfile::targets));
-    Variable loss;
-    if (c.mask_loss == "kl") {
-      const Tensor target = compute_ranked_mask_targets(gt.ranks, fg_rois, fg_objects, m, ignore_outside);
-      timer.restart(part(&ForwardProfile::losses));
-      loss = kl_div(logits, target, 1);
-    } else {
-      const cv::Mat& target_map = c.multi ? rank_label_map(gt.ranks, static_cast<int>(r) + 1) : gt.label;
-      const std::vector<int> labels = compute_mask_labels(target_map, fg_rois, fg_objects, m, ignore_outside);
-      timer.restart(part(&ForwardProfile::losses));
-      loss = softmax_cross_entropy(logits, labels, -1);
-    }
-    mask_loss = mask_loss.defined() ? add(mask_loss, loss) : loss;
-  }
-  add_term("mask", mask_loss, c.w_mask);
+  if (det.attribute.defined()) add_attribute_loss(c, det, rois, gt, profile, out);
+  add_mask_losses(c, masks_, features, rois, gt, profile, out);
   return out;
 }
 

@@ -34,9 +34,17 @@ struct GroundTruth {
   std::vector<cv::Mat> ranks;                 // 7 x CV_8UC1 rank maps (needed by the ranked and Multi variants)
 };
 
+// One training image's weighted loss terms, under the model's names (AffContext::loss_term_names(): rpn_cls,
+// rpn_bbox, cls, bbox[, attribute], mask), every name present and in that order. A term the image gives nothing
+// to (no foreground RoI: no attribute or mask loss) is undefined and reads 0; `total` is the sum of the others.
 struct LossTerms {
-  std::vector<std::pair<std::string, Variable>> terms;  // rpn_cls, rpn_bbox, cls, bbox[, attribute], mask: weighted
+  explicit LossTerms(const std::vector<std::string>& names = {});
+  std::vector<std::pair<std::string, Variable>> terms;
   Variable total;
+  // Adds `weight * value` as term `name` (one of the names, not yet set) and to the total.
+  void add(const std::string& name, const Variable& value, double weight);
+  // A term's value (0 when the image gave it nothing); std::out_of_range for a name the model does not have.
+  double value(const std::string& name) const;
 };
 
 struct Detection {
@@ -88,6 +96,8 @@ class AffContext : public Module {
                        ForwardProfile* profile = nullptr) const;
 
   const AffContextConfig& config() const { return config_; }
+  // The names of forward_train's loss terms, in order (what a training log's columns are).
+  std::vector<std::string> loss_term_names() const;
 
  private:
   // One inference pass before the argmax: every kept detection's 8 probability maps pasted into its box (max over

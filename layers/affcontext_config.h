@@ -113,8 +113,77 @@ struct AffContextConfig {
   // Whether the outputs are read as a ranking (the ranked table applies).
   bool ranked() const { return mask_loss == "kl" || multi; }
 
-  // Throws std::invalid_argument naming the first inconsistent field.
+  // Throws std::invalid_argument naming the first inconsistent field: a setting outside its range or choices
+  // (visit_settings), then the settings that must agree with each other.
   void validate() const;
+
+  // Every setting under its config key (without the "model." prefix) with its range or choices: the one place they
+  // are stated. The defaults are the members' initialisers above. The config reader and validate() both walk it.
+  // A visitor has number(key, T&, lo, hi) for int and double (inclusive bounds), choice(key, std::string&,
+  // choices), flag(key, bool&), list(key, std::vector<double>&) and deconv(key, DeconvSpec&).
+  template <class Visitor, class Self>
+  static void visit_settings(Self& m, Visitor& v);
 };
+
+template <class Visitor, class Self>
+void AffContextConfig::visit_settings(Self& m, Visitor& v) {
+  constexpr double kHuge = 1e300;
+  v.choice("detector", m.detector, {"objectness", "classes"});
+  v.flag("attention", m.attention);
+  v.flag("attribute", m.attribute);
+  v.choice("mask_loss", m.mask_loss, {"ce", "kl"});
+  v.flag("multi", m.multi);
+  v.number("multi_ranks", m.multi_ranks, 1, 9);
+  v.choice("attention_alpha", m.attention_alpha, {"scalar", "per_channel"});
+  v.choice("attention_softmax", m.attention_softmax, {"paper", "code"});
+  v.number("backbone_width", m.backbone_width, 0.01, 4.0);
+  v.number("input_std", m.input_std, 1e-6, 1e6);
+  v.choice("norm", m.norm, {"none", "group"});
+  v.number("norm_groups", m.norm_groups, 1, 1024);
+  v.number("backbone_pools", m.backbone_pools, 1, 4);
+  v.number("rpn_channels", m.rpn_channels, 1, 8192);
+  v.list("anchor_scales", m.anchor_scales);
+  v.list("anchor_ratios", m.anchor_ratios);
+  v.number("rpn_batch", m.rpn_batch, 1, 100000);
+  v.number("rpn_fg_fraction", m.rpn_fg_fraction, 0.0, 1.0);
+  v.number("rpn_positive_iou", m.rpn_positive_iou, 0.0, 1.0);
+  v.number("rpn_negative_iou", m.rpn_negative_iou, 0.0, 1.0);
+  v.number("rpn_pre_nms_train", m.rpn_pre_nms_train, 1, 1000000);
+  v.number("rpn_post_nms_train", m.rpn_post_nms_train, 1, 1000000);
+  v.number("rpn_pre_nms_test", m.rpn_pre_nms_test, 1, 1000000);
+  v.number("rpn_post_nms_test", m.rpn_post_nms_test, 1, 1000000);
+  v.number("rpn_nms", m.rpn_nms, 0.0, 1.0);
+  v.number("rpn_min_size", m.rpn_min_size, 0.0, 10000.0);
+  v.number("rois_per_image", m.rois_per_image, 1, 10000);
+  v.number("roi_fg_fraction", m.roi_fg_fraction, 0.001, 1.0);  // some foreground, or nothing to learn masks from
+  v.number("roi_fg_iou", m.roi_fg_iou, 0.0, 1.0);
+  v.number("roi_bg_iou_hi", m.roi_bg_iou_hi, 0.0, 1.0);
+  v.number("roi_bg_iou_lo", m.roi_bg_iou_lo, 0.0, 1.0);
+  v.number("roi_size", m.roi_size, 1, 64);
+  v.number("roi_sampling_ratio", m.roi_sampling_ratio, 0, 16);
+  v.flag("roi_aligned", m.roi_aligned);
+  v.number("fc_dim", m.fc_dim, 1, 65536);
+  v.number("dropout", m.dropout, 0.0, 0.99);
+  v.flag("class_specific_bbox", m.class_specific_bbox);
+  v.number("mask_channels", m.mask_channels, 8, 8192);
+  v.number("mask_fine_channels", m.mask_fine_channels, 1, 8192);
+  v.deconv("deconv1", m.deconv1);
+  v.deconv("deconv2", m.deconv2);
+  v.deconv("deconv3", m.deconv3);
+  v.choice("mask_deconv", m.mask_deconv, {"full", "grouped"});
+  v.choice("mask_outside_box", m.mask_outside_box, {"background", "ignore"});
+  v.number("w_rpn_cls", m.w_rpn_cls, 0.0, kHuge);
+  v.number("w_rpn_bbox", m.w_rpn_bbox, 0.0, kHuge);
+  v.number("rpn_sigma", m.rpn_sigma, 1e-6, kHuge);
+  v.number("w_cls", m.w_cls, 0.0, kHuge);
+  v.number("w_bbox", m.w_bbox, 0.0, kHuge);
+  v.number("w_attribute", m.w_attribute, 0.0, kHuge);
+  v.number("w_mask", m.w_mask, 0.0, kHuge);
+  v.number("test_nms", m.test_nms, 0.0, 1.0);
+  v.number("score_threshold", m.score_threshold, 0.0, 1.0);
+  v.number("keep_top", m.keep_top, 0, 1000);
+  v.number("max_detections", m.max_detections, 1, 1000);
+  v.flag("test_flip", m.test_flip);
+}
 
 }  // namespace affctx

@@ -22,65 +22,25 @@ DeconvSpec read_deconv(Config& c, const std::string& key, const DeconvSpec& fall
   return {v[0], v[1], v[2]};
 }
 
+// Reads the model's settings (AffContextConfig::visit_settings: keys, ranges, choices) under "model.".
+struct ModelReader {
+  Config& c;
+  std::string p = "model.";
+  template <class T>
+  void number(const char* key, T& value, T lo, T hi) { value = c.get<T>(p + key, value, lo, hi); }
+  void number(const char* key, int& value, int lo, int hi) { value = c.get<int>(p + key, value, lo, hi); }
+  void choice(const char* key, std::string& value, const std::vector<std::string>& choices) {
+    value = c.get<std::string>(p + key, value, choices);
+  }
+  void flag(const char* key, bool& value) { value = c.get<bool>(p + key, value); }
+  void list(const char* key, std::vector<double>& value) { value = c.get<std::vector<double>>(p + key, value); }
+  void deconv(const char* key, DeconvSpec& value) { value = read_deconv(c, p + key, value); }
+};
+
 AffContextConfig read_model(Config& c) {
   AffContextConfig m;
-  const std::string p = "model.";
-  m.detector = c.get<std::string>(p + "detector", m.detector, {"objectness", "classes"});
-  m.attention = c.get<bool>(p + "attention", m.attention);
-  m.attribute = c.get<bool>(p + "attribute", m.attribute);
-  m.mask_loss = c.get<std::string>(p + "mask_loss", m.mask_loss, {"ce", "kl"});
-  m.multi = c.get<bool>(p + "multi", m.multi);
-  m.multi_ranks = c.get<int>(p + "multi_ranks", m.multi_ranks, 1, 9);
-  m.attention_alpha = c.get<std::string>(p + "attention_alpha", m.attention_alpha, {"scalar", "per_channel"});
-  m.attention_softmax = c.get<std::string>(p + "attention_softmax", m.attention_softmax, {"paper", "code"});
-  m.backbone_width = c.get<double>(p + "backbone_width", m.backbone_width, 0.01, 4.0);
-  m.input_std = c.get<double>(p + "input_std", m.input_std, 1e-6, 1e6);
-  m.norm = c.get<std::string>(p + "norm", m.norm, {"none", "group"});
-  m.norm_groups = c.get<int>(p + "norm_groups", m.norm_groups, 1, 1024);
-  m.backbone_pools = c.get<int>(p + "backbone_pools", m.backbone_pools, 1, 4);
-  m.rpn_channels = c.get<int>(p + "rpn_channels", m.rpn_channels, 1, 8192);
-  m.anchor_scales = c.get<std::vector<double>>(p + "anchor_scales", m.anchor_scales);
-  m.anchor_ratios = c.get<std::vector<double>>(p + "anchor_ratios", m.anchor_ratios);
-  m.rpn_batch = c.get<int>(p + "rpn_batch", m.rpn_batch, 1, 100000);
-  m.rpn_fg_fraction = c.get<double>(p + "rpn_fg_fraction", m.rpn_fg_fraction, 0.0, 1.0);
-  m.rpn_positive_iou = c.get<double>(p + "rpn_positive_iou", m.rpn_positive_iou, 0.0, 1.0);
-  m.rpn_negative_iou = c.get<double>(p + "rpn_negative_iou", m.rpn_negative_iou, 0.0, 1.0);
-  m.rpn_pre_nms_train = c.get<int>(p + "rpn_pre_nms_train", m.rpn_pre_nms_train, 1, 1000000);
-  m.rpn_post_nms_train = c.get<int>(p + "rpn_post_nms_train", m.rpn_post_nms_train, 1, 1000000);
-  m.rpn_pre_nms_test = c.get<int>(p + "rpn_pre_nms_test", m.rpn_pre_nms_test, 1, 1000000);
-  m.rpn_post_nms_test = c.get<int>(p + "rpn_post_nms_test", m.rpn_post_nms_test, 1, 1000000);
-  m.rpn_nms = c.get<double>(p + "rpn_nms", m.rpn_nms, 0.0, 1.0);
-  m.rpn_min_size = c.get<double>(p + "rpn_min_size", m.rpn_min_size, 0.0, 10000.0);
-  m.rois_per_image = c.get<int>(p + "rois_per_image", m.rois_per_image, 1, 10000);
-  m.roi_fg_fraction = c.get<double>(p + "roi_fg_fraction", m.roi_fg_fraction, 0.0, 1.0);
-  m.roi_fg_iou = c.get<double>(p + "roi_fg_iou", m.roi_fg_iou, 0.0, 1.0);
-  m.roi_bg_iou_hi = c.get<double>(p + "roi_bg_iou_hi", m.roi_bg_iou_hi, 0.0, 1.0);
-  m.roi_bg_iou_lo = c.get<double>(p + "roi_bg_iou_lo", m.roi_bg_iou_lo, 0.0, 1.0);
-  m.roi_size = c.get<int>(p + "roi_size", m.roi_size, 1, 64);
-  m.roi_sampling_ratio = c.get<int>(p + "roi_sampling_ratio", m.roi_sampling_ratio, 0, 16);
-  m.roi_aligned = c.get<bool>(p + "roi_aligned", m.roi_aligned);
-  m.fc_dim = c.get<int>(p + "fc_dim", m.fc_dim, 1, 65536);
-  m.dropout = c.get<double>(p + "dropout", m.dropout, 0.0, 0.99);
-  m.class_specific_bbox = c.get<bool>(p + "class_specific_bbox", m.class_specific_bbox);
-  m.mask_channels = c.get<int>(p + "mask_channels", m.mask_channels, 8, 8192);
-  m.mask_fine_channels = c.get<int>(p + "mask_fine_channels", m.mask_fine_channels, 1, 8192);
-  m.deconv1 = read_deconv(c, p + "deconv1", m.deconv1);
-  m.deconv2 = read_deconv(c, p + "deconv2", m.deconv2);
-  m.deconv3 = read_deconv(c, p + "deconv3", m.deconv3);
-  m.mask_deconv = c.get<std::string>(p + "mask_deconv", m.mask_deconv, {"full", "grouped"});
-  m.mask_outside_box = c.get<std::string>(p + "mask_outside_box", m.mask_outside_box, {"background", "ignore"});
-  m.w_rpn_cls = c.get<double>(p + "w_rpn_cls", m.w_rpn_cls, 0.0, kHuge);
-  m.w_rpn_bbox = c.get<double>(p + "w_rpn_bbox", m.w_rpn_bbox, 0.0, kHuge);
-  m.rpn_sigma = c.get<double>(p + "rpn_sigma", m.rpn_sigma, 1e-6, kHuge);
-  m.w_cls = c.get<double>(p + "w_cls", m.w_cls, 0.0, kHuge);
-  m.w_bbox = c.get<double>(p + "w_bbox", m.w_bbox, 0.0, kHuge);
-  m.w_attribute = c.get<double>(p + "w_attribute", m.w_attribute, 0.0, kHuge);
-  m.w_mask = c.get<double>(p + "w_mask", m.w_mask, 0.0, kHuge);
-  m.test_nms = c.get<double>(p + "test_nms", m.test_nms, 0.0, 1.0);
-  m.score_threshold = c.get<double>(p + "score_threshold", m.score_threshold, 0.0, 1.0);
-  m.keep_top = c.get<int>(p + "keep_top", m.keep_top, 0, 1000);
-  m.max_detections = c.get<int>(p + "max_detections", m.max_detections, 1, 1000);
-  m.test_flip = c.get<bool>(p + "test_flip", m.test_flip);
+  ModelReader reader{c};
+  AffContextConfig::visit_settings(m, reader);
   try {
     m.validate();
   } catch (const std::invalid_argument& e) {

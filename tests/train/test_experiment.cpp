@@ -1,6 +1,8 @@
 // The experiment schema over the config layer: every shipped config reads with no unused key, the ablation configs
 // differ only in their two switches, --set and bases resolve as `affctx train` uses them, and the schema's own
 // checks (beyond the generic typed getters) name the key, the file and the line.
+#include <sstream>
+
 #include <gtest/gtest.h>
 
 #include <yaml-cpp/yaml.h>
@@ -234,8 +236,9 @@ TEST(Experiment, SchemaErrorsNameTheKeyTheFileAndTheLine) {
        "0 <= cx <= 160", 4},
       {"data:\n  scale_jitter: [1.2, 0.8]\n", "data.scale_jitter", "0.25 <= lo <= hi <= 4", 3},
       {"data:\n  scale_jitter: [0.1, 1]\n", "data.scale_jitter", "0.25 <= lo <= hi <= 4", 3},
-      // consistency checks of the network (AffContextConfig::validate), pointed at the line that set the value
-      {"model:\n  roi_fg_fraction: 0\n", "model.roi_fg_fraction", "(0, 1]", 3},
+      // the model's ranges (AffContextConfig::visit_settings) and consistency checks (validate), pointed at the
+      // line that set the value
+      {"model:\n  roi_fg_fraction: 0\n", "model.roi_fg_fraction", "out of range [0.001, 1]", 3},
       {"model:\n  deconv1: [1, 1, 5]\n", "model.deconv1", "empty mask", 3},
   };
   for (const Case& c : cases) {
@@ -244,6 +247,46 @@ TEST(Experiment, SchemaErrorsNameTheKeyTheFileAndTheLine) {
     EXPECT_TRUE(contains(error, c.key)) << error;
     EXPECT_TRUE(contains(error, c.why)) << error;
     EXPECT_TRUE(contains(error, file + ":" + std::to_string(c.line))) << error;
+  }
+}
+
+// One home for the model's ranges: the config reader and AffContextConfig::validate (a config built in code) take
+// them from the same list, so a value one accepts the other accepts.
+TEST(Experiment, ModelRangesAreTheReadersAndValidatesAlike) {
+  struct Case {
+    std::string key;
+    double bad, good;
+  };
+  const std::vector<Case> cases = {{"backbone_width", 0.005, 0.01}, {"backbone_width", 4.5, 4.0},
+                                   {"dropout", 0.995, 0.99},        {"dropout", -0.1, 0.0},
+                                   {"roi_fg_fraction", 0.0, 0.001}, {"input_std", 0.0, 1e-6}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.key);
+    const auto set = [&](double v) {
+      AffContextConfig m;
+      if (c.key == "backbone_width") m.backbone_width = v;
+      if (c.key == "dropout") m.dropout = v;
+      if (c.key == "roi_fg_fraction") m.roi_fg_fraction = v;
+      if (c.key == "input_std") m.input_std = v;
+      return m;
+    };
+    const auto read = [&](double v) {
+      std::ostringstream value;
+      value << "model." << c.key << "=" << v;
+      return load_experiment(kConfigs / "affcontext_cpu.yaml", {value.str()});
+    };
+    EXPECT_THROW(set(c.bad).validate(), std::invalid_argument);
+    EXPECT_THROW(read(c.bad), ConfigError);
+    EXPECT_NO_THROW(set(c.good).validate());
+    EXPECT_NO_THROW(read(c.good));
+  }
+  AffContextConfig wrong;
+  wrong.detector = "boxes";
+  try {
+    wrong.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(contains(e.what(), "model.detector: expected one of 'objectness', 'classes', got 'boxes'")) << e.what();
   }
 }
 
