@@ -8,9 +8,12 @@
 #include <filesystem>
 #include <functional>
 #include <iosfwd>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "datasets/prefetch.h"
+#include "datasets/umd_dataset.h"
 #include "train/experiment.h"
 
 namespace affctx::train {
@@ -35,8 +38,46 @@ struct TrainResult {
   std::filesystem::path weights;  // the exported final weights (only when finished)
 };
 
-// Runs (or resumes) the experiment into experiment.output_dir. Throws std::runtime_error with the loss term and
-// iteration when a loss becomes NaN or infinite; the last good checkpoint stays.
+// The training loop's parts, in the order run_training calls them:
+//   Trainer t(ex, options)   the data, the model, the parameter rules, the optimiser, the schedule
+//   t.start()                resume from the newest checkpoint (options.resume), or import pretrained weights;
+//                            then the loss log and the progress
+//   t.step(sample)           one iteration: forward, loss check, backward, SGD step, log row, progress
+//   t.checkpoint()           parameters, optimiser (and weight average) state, the sampling RNG, atomically
+//   t.finish()               the result, and at the schedule's end the exported weights
+// The data order of an epoch is order_of_epoch(epoch), a function of (seed, epoch) alone.
+class Trainer {
+ public:
+  Trainer(const Experiment& experiment, const TrainOptions& options);
+  ~Trainer();
+  Trainer(const Trainer&) = delete;
+  Trainer& operator=(const Trainer&) = delete;
+
+  void start();
+  // Throws std::runtime_error naming the term, the iteration and the image when a loss is NaN or infinite, or
+  // when the optimiser refuses the step; the last checkpoint stays.
+  void step(datasets::UmdSample sample);
+  void checkpoint();
+  TrainResult finish();
+  // An epoch that ran short (frames skipped as bad): the iterations continue at the start of `epoch`, where its
+  // learning rate and data order are.
+  void skip_to_epoch(int64_t epoch);
+
+  const datasets::UmdDataset& data() const;
+  std::vector<datasets::SampleRef> order_of_epoch(int64_t epoch) const;
+  int64_t iteration() const;   // iterations done, counting those before a resume
+  int64_t total() const;       // of the schedule
+  int64_t per_epoch() const;   // samples (iterations) per epoch
+
+ private:
+  struct State;
+  std::unique_ptr<State> s_;
+};
+
+// Runs (or resumes) the experiment into experiment.output_dir: the Trainer over the epochs, a checkpoint every
+// checkpoint.interval iterations, at the end and on a stop (SIGINT / SIGTERM, options.stop_after). Throws
+// std::runtime_error with the loss term and iteration when a loss becomes NaN or infinite; the last good
+// checkpoint stays.
 TrainResult run_training(const Experiment& experiment, const TrainOptions& options);
 
 }  // namespace affctx::train
