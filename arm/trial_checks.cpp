@@ -20,6 +20,14 @@ constexpr int kLabels = 8;  // 0 (none) and the seven affordance ids
 
 std::string cm(double metres) { return format_fixed(metres * 100, 1) + " cm"; }
 
+// A check on an object without the region it needs: "<what>-no-region".
+Check no_region(const TrueObject& object, const std::string& what) {
+  Check c;
+  c.kind = what + "-no-region";
+  c.message = object.name + " has no true region of the affordance the " + what + " needs";
+  return c;
+}
+
 Eigen::AlignedBox3d box_at(const sim::ToolModel& model, const Eigen::Isometry3d& pose) {
   Eigen::AlignedBox3d b;
   for (int k = 0; k < 8; ++k) {
@@ -134,11 +142,7 @@ Check check_grasp(const TrueObject& object, int affordance, const Eigen::Isometr
                   const CheckOptions& options) {
   Check c;
   const std::vector<Eigen::Vector3d> region = object.region(affordance);
-  if (region.empty()) {
-    c.kind = "grasp-no-region";
-    c.message = object.name + " has no true region of that affordance";
-    return c;
-  }
+  if (region.empty()) return no_region(object, "grasp");
   const Eigen::Vector3d p = base_from_tcp.translation();
   const Eigen::Isometry3d tcp_from_base = base_from_tcp.inverse();
   // What the fingers close on: the object's surface points in the volume the fingers sweep, 2 cm along the pads
@@ -218,11 +222,7 @@ Check check_place(const TrueObject& target, int affordance, const Eigen::Vector3
                   const Eigen::Vector3d& centre, const CheckOptions& options) {
   Check c;
   const std::vector<Eigen::Vector3d> region = target.region(affordance);
-  if (region.empty()) {
-    c.kind = "place-no-region";
-    c.message = target.name + " has no true region of that affordance";
-    return c;
-  }
+  if (region.empty()) return no_region(target, "place");
   double horizontal = std::numeric_limits<double>::infinity(), region_top = -1e9;
   double near_low = 1e9, near_high = -1e9;
   for (const auto& q : region) {
@@ -264,11 +264,7 @@ Check check_tool_use(const TrueObject& tool, int affordance, const std::vector<E
                      const TrueObject& prop, const CheckOptions& options) {
   Check c;
   const char* verb = affordance == sim::labels::kPound ? "pound" : affordance == sim::labels::kCut ? "cut" : "scoop";
-  if (!tool.has(affordance)) {
-    c.kind = std::string(verb) + "-no-region";
-    c.message = tool.name + " has no true " + verb + " region";
-    return c;
-  }
+  if (!tool.has(affordance)) return no_region(tool, verb);
   // The string runs along the prop's x axis between its posts (sim/props.h), inside the posts' feet.
   const Eigen::Vector3d along = prop.base_from_object.linear().col(0);
   const double half = (prop.model->aabb_max.x() - prop.model->aabb_min.x()) / 2 - 0.035;

@@ -56,6 +56,16 @@ HandMade box_object(int affordance, const Eigen::Vector3d& size, const Eigen::Ve
 // box_object's TrueObject points at its own model: fixes the pointer after the copy.
 #define FIX(h) (h).object.model = &(h).model
 
+// A hand-made prop: a box of `size` at `centre`, its task point at `target`.
+HandMade prop_object(const Eigen::Vector3d& size, const Eigen::Vector3d& centre, const std::string& name,
+                     const Eigen::Vector3d& target) {
+  HandMade h = box_object(kGrasp, size, centre, name);
+  h.object.region_points.assign(8, {});
+  h.object.prop = true;
+  h.object.prop_target = target;
+  return h;
+}
+
 // A top-down grasp at p closing along `closing` (horizontal), TCP z down.
 Eigen::Isometry3d top_down(const Eigen::Vector3d& p, const Eigen::Vector3d& closing) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -177,10 +187,8 @@ TEST(TrialChecks, ToolUseHitsThePropOnlyWithItsRegion) {
   // Pound: a 3 cm head; the peg's top at (0.5, 0, 0.05).
   HandMade head = box_object(kPound, {0.03, 0.03, 0.03}, Eigen::Vector3d::Zero(), "hammer");
   FIX(head);
-  HandMade peg = box_object(kGrasp, {0.08, 0.08, 0.05}, {0.5, 0, 0.025}, "peg");
+  HandMade peg = prop_object({0.08, 0.08, 0.05}, {0.5, 0, 0.025}, "peg", {0.5, 0, 0.05});
   FIX(peg);
-  peg.object.prop = true;
-  peg.object.prop_target = {0.5, 0, 0.05};
   const auto at = [](const Eigen::Vector3d& p) { return Eigen::Isometry3d(Eigen::Translation3d(p)); };
   EXPECT_TRUE(check_tool_use(head.object, kPound, {at({0.5, 0, 0.12}), at({0.5, 0, 0.066})}, peg.object).ok);
   const Check high = check_tool_use(head.object, kPound, {at({0.5, 0, 0.12}), at({0.5, 0, 0.1})}, peg.object);
@@ -190,10 +198,8 @@ TEST(TrialChecks, ToolUseHitsThePropOnlyWithItsRegion) {
   // Cut: a string 20 cm between posts along x at z = 0.09 (the prop's box 25 cm long); a blade edge 10 cm long.
   HandMade blade = box_object(kCut, {0.002, 0.10, 0.02}, Eigen::Vector3d::Zero(), "knife");
   FIX(blade);
-  HandMade string = box_object(kGrasp, {0.27, 0.05, 0.1}, {0.5, 0, 0.05}, "string");
+  HandMade string = prop_object({0.27, 0.05, 0.1}, {0.5, 0, 0.05}, "string", {0.5, 0, 0.09});
   FIX(string);
-  string.object.prop = true;
-  string.object.prop_target = {0.5, 0, 0.09};
   EXPECT_TRUE(check_tool_use(blade.object, kCut, {at({0.5, 0, 0.099})}, string.object).ok);
   EXPECT_EQ(check_tool_use(blade.object, kCut, {at({0.5, 0, 0.13})}, string.object).kind, "cut-missed");
   // Cut through the string beyond a post does not count.
@@ -202,9 +208,8 @@ TEST(TrialChecks, ToolUseHitsThePropOnlyWithItsRegion) {
   // Scoop: into the heap's box, not beside it.
   HandMade bowl = box_object(kScoop, {0.04, 0.03, 0.01}, Eigen::Vector3d::Zero(), "spoon");
   FIX(bowl);
-  HandMade beans = box_object(kGrasp, {0.06, 0.06, 0.03}, {0.5, 0.1, 0.015}, "beans");
+  HandMade beans = prop_object({0.06, 0.06, 0.03}, {0.5, 0.1, 0.015}, "beans", {0.5, 0.1, 0.03});
   FIX(beans);
-  beans.object.prop = true;
   EXPECT_TRUE(check_tool_use(bowl.object, kScoop, {at({0.5, 0.1, 0.02})}, beans.object).ok);
   EXPECT_EQ(check_tool_use(bowl.object, kScoop, {at({0.5, 0.2, 0.02})}, beans.object).kind, "scoop-missed");
 }
