@@ -4,6 +4,7 @@
 // Every method runs on the same scenes. Prints the tables (Perc / Plan / Act per object and method, the paper's
 // published row first) and the failure kinds; writes DIR/tables.md, tables.tex, failures.md, trials.jsonl (one
 // JSON record per trial) and, unless --no-pictures, DIR/pictures/<scenario>/<row>/<method>_<trial>.jpg.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -32,11 +33,11 @@ struct TrialsArgs {
   double grasp_slip = 0, pose_jitter = 0, yaw_jitter = 0;
 };
 
-// "NAME=DIR" or "DIR" (named after its folder).
+// "NAME=DIR", or "DIR" (no name: the caller names it after its variant).
 std::pair<std::string, std::string> named_run(const std::string& text) {
   const size_t eq = text.find('=');
   if (eq != std::string::npos && eq > 0) return {text.substr(0, eq), text.substr(eq + 1)};
-  return {fs::path(text).lexically_normal().filename().string(), text};
+  return {"", text};
 }
 
 std::string slug(const std::string& text) {
@@ -74,9 +75,17 @@ void run_trials(const TrialsArgs& args) {
   if (!args.run.empty()) runs.push_back(args.run);
   runs.insert(runs.end(), args.baselines.begin(), args.baselines.end());
   for (const auto& text : runs) {
-    const auto [name, dir] = named_run(text);
+    auto [name, dir] = named_run(text);
     predictors.push_back(std::make_unique<train::Predictor>(train::Predictor::from_run(dir)));
     const train::Predictor* p = predictors.back().get();
+    if (name.empty()) {
+      // The paper's name of the variant ("AffContext", "Obj-wise", "AffNet"), the folder added when two share it.
+      name = p->model().config().variant_name();
+      for (const auto& other : methods)
+        if (other.name == name) name += " (" + fs::path(dir).lexically_normal().filename().string() + ")";
+    }
+    for (const auto& other : methods)
+      if (other.name == name) throw std::invalid_argument("trials: two methods named '" + name + "' (use NAME=DIR)");
     arm::TrialMethod m;
     m.name = name;
     m.predict = [p](const cv::Mat& bgr, const cv::Mat& depth) { return p->predict(bgr, depth); };
@@ -86,10 +95,12 @@ void run_trials(const TrialsArgs& args) {
       m.classes = [classes](const cv::Mat& bgr, const cv::Mat& depth) {
         return arm::class_detections(classes->predict(bgr, depth));
       };
-    std::cout << "method " << name << ": " << p->weights().string()
-              << (classes ? std::string(", classes from ") + (classes == p ? "itself" : args.detector_run)
-                          : std::string(", no class-aware detector (the compound tasks fail Perception)"))
-              << "\n";
+    const bool compound = std::any_of(cases.begin(), cases.end(), [](const arm::TrialCase& c) { return c.scenario == "pddl"; });
+    std::cout << "method " << name << ": " << p->weights().string();
+    if (compound)
+      std::cout << (classes ? std::string(", classes from ") + (classes == p ? "itself" : args.detector_run)
+                            : std::string(", no class-aware detector (--detector-run): the compound tasks fail Perception"));
+    std::cout << "\n";
     methods.push_back(std::move(m));
   }
   if (args.ground_truth) methods.push_back({"ground truth", {}, {}});
@@ -152,7 +163,8 @@ Registration trials_command(
     "trials", "The paper's manipulation trials on rendered table-tops with the simulated arm: Perc / Plan / Act tables",
     [](CLI::App& sub) {
       auto args = std::make_shared<TrialsArgs>();
-      sub.add_option("--run", args->run, "the affordance detector: a training run folder, NAME=DIR to name it");
+      sub.add_option("--run", args->run,
+                     "the affordance detector: a training run folder (named after its variant), NAME=DIR to name it");
       sub.add_option("--baseline-run", args->baselines, "more runs to compare on the same scenes (repeatable, NAME=DIR)");
       sub.add_flag("--ground-truth", args->ground_truth, "also a perfect detector (the scene's truth): the chain alone");
       sub.add_option("--detector-run", args->detector_run,
