@@ -445,12 +445,7 @@ RenderView scene_view(const Scene& scene, const FrameState& state) {
         {&s, (static_cast<int>(k) == scene.turntable ? state.world_from_turntable : Pose::Identity()) * s.pose});
   }
   view.tools.push_back({&scene.tool, state.world_from_tool});
-  view.light = scene.light;
-  view.exposure = scene.exposure;
-  view.white_balance = scene.white_balance;
-  view.blur_sigma = scene.blur_sigma;
-  view.noise_sigma = scene.noise_sigma;
-  view.depth_noise = scene.depth_noise;
+  view.capture = scene.capture;
   return view;
 }
 
@@ -463,7 +458,7 @@ RenderedFrame render_view(const RenderView& view, uint64_t seed) {
   const int width = k.width, height = k.height;
   const World w = prepare(view);
   const Eigen::Matrix3d world_from_camera_r = view.world_from_camera.linear();
-  const Light& light = view.light;
+  const Light& light = view.capture.light;
 
   RenderedFrame out;
   out.label = cv::Mat(height, width, CV_8U, cv::Scalar(0));
@@ -523,7 +518,7 @@ RenderedFrame render_view(const RenderView& view, uint64_t seed) {
       colour.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(c.z()), static_cast<float>(c.y()),
                                              static_cast<float>(c.x()));  // BGR
 
-      if (view.depth_noise) {
+      if (view.capture.depth_noise) {
         // What makes a Kinect return nothing: little reflected IR (dark surfaces), mirror-like highlights,
         // grazing angles, and the projector's shadow (checked below, per pixel).
         const double luminance = albedo.dot(Vec3(0.3, 0.59, 0.11));
@@ -546,7 +541,7 @@ RenderedFrame render_view(const RenderView& view, uint64_t seed) {
   // Colour: exposure, white balance, gamma (from a table: pow per pixel took a third of the shading time), vignetting, then
   // optics blur and sensor noise.
   cv::RNG rng(seed ^ 0xC0102ull);
-  const double vignette = view.depth_noise ? rng.uniform(0.0, 0.25) : 0.0;
+  const double vignette = view.capture.depth_noise ? rng.uniform(0.0, 0.25) : 0.0;
   constexpr int kGammaSteps = 4096;
   static const std::vector<float> gamma = [] {
     std::vector<float> table(kGammaSteps + 1);
@@ -559,16 +554,16 @@ RenderedFrame render_view(const RenderView& view, uint64_t seed) {
     for (int u = 0; u < width; ++u) {
       cv::Vec3f& c = colour.at<cv::Vec3f>(v, u);
       const double dx = (u - k.cx) / width;
-      const double gain = view.exposure * (1 - vignette * 4 * (dx * dx + dy * dy));
+      const double gain = view.capture.exposure * (1 - vignette * 4 * (dx * dx + dy * dy));
       for (int ch = 0; ch < 3; ++ch) {
-        const double linear = std::clamp(c[ch] * gain * view.white_balance[2 - ch], 0.0, 1.0);
+        const double linear = std::clamp(c[ch] * gain * view.capture.white_balance[2 - ch], 0.0, 1.0);
         c[ch] = gamma[static_cast<int>(std::sqrt(linear) * kGammaSteps + 0.5)];
       }
     }
   }
-  if (view.blur_sigma > 0) cv::GaussianBlur(colour, colour, cv::Size(0, 0), view.blur_sigma);
+  if (view.capture.blur_sigma > 0) cv::GaussianBlur(colour, colour, cv::Size(0, 0), view.capture.blur_sigma);
   cv::Mat noise(height, width, CV_32FC3);
-  rng.fill(noise, cv::RNG::NORMAL, 0, view.noise_sigma);
+  rng.fill(noise, cv::RNG::NORMAL, 0, view.capture.noise_sigma);
   colour += noise;
   colour.convertTo(out.bgr, CV_8UC3);
 
@@ -577,17 +572,17 @@ RenderedFrame render_view(const RenderView& view, uint64_t seed) {
   out.depth = cv::Mat(height, width, CV_16U, cv::Scalar(0));
   cv::Mat block_noise(height / 2 + 1, width / 2 + 1, CV_32F), fine_noise(height, width, CV_32F),
       coin(height, width, CV_32F);
-  if (view.depth_noise) {
+  if (view.capture.depth_noise) {
     rng.fill(block_noise, cv::RNG::NORMAL, 0, 1);
     rng.fill(fine_noise, cv::RNG::NORMAL, 0, 1);
     rng.fill(coin, cv::RNG::UNIFORM, 0, 1);
   }
-  const int dead_strip = view.depth_noise ? static_cast<int>(rng.uniform(0, 9)) * width / 640 : 0;
+  const int dead_strip = view.capture.depth_noise ? static_cast<int>(rng.uniform(0, 9)) * width / 640 : 0;
   for (int v = 0; v < height; ++v) {
     for (int u = 0; u < width; ++u) {
       double z = z_m.at<double>(v, u);
       if (z <= 0) continue;
-      if (view.depth_noise) {
+      if (view.capture.depth_noise) {
         if (u < dead_strip || z < 0.45 || z > 4.0) continue;
         // Depth edges: the Kinect's correlation window straddles two surfaces and returns nothing.
         double jump = 0;
@@ -606,7 +601,7 @@ RenderedFrame render_view(const RenderView& view, uint64_t seed) {
       out.depth.at<uint16_t>(v, u) = static_cast<uint16_t>(std::clamp(std::lround(z * 1000), 0L, 65535L));
     }
   }
-  if (view.depth_noise) {  // a few dropout blobs (IR interference, absorbent patches)
+  if (view.capture.depth_noise) {  // a few dropout blobs (IR interference, absorbent patches)
     const int blobs = static_cast<int>(rng.uniform(0, 4));
     for (int b = 0; b < blobs; ++b)
       cv::circle(out.depth, cv::Point(rng.uniform(0, width), rng.uniform(0, height)),

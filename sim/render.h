@@ -44,11 +44,7 @@ struct RenderView {
   Pose world_from_camera = Pose::Identity();
   std::vector<PlacedSolid> solids;
   std::vector<PlacedTool> tools;
-  Light light;
-  double exposure = 1;
-  Vec3 white_balance = Vec3::Ones();
-  double blur_sigma = 0.7, noise_sigma = 2.5;  // colour image: pixels, 8-bit levels
-  bool depth_noise = true;                     // false: exact depth (rounded to whole mm), no holes
+  Capture capture;
   // Soft shadows from the parts' exact distances wherever they could darken. false: a part's bounding sphere
   // stands in for it beyond 1 cm, which casts a faint false ring around long parts' shadows; the dataset
   // generator's frames have always been rendered so, and scene_view keeps them so, byte for byte.

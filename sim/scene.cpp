@@ -94,7 +94,7 @@ Scene make_scene(const ToolModel& tool, const std::string& tool_name, const Scen
   scene.tool_name = tool_name;
   scene.tool = tool;
   scene.intrinsics = options.intrinsics;
-  scene.depth_noise = options.depth_noise;
+  scene.capture.depth_noise = options.depth_noise;
   const bool tex = options.textures;
   const Vec2 tool_half((tool.aabb_max.x() - tool.aabb_min.x()) / 2, (tool.aabb_max.y() - tool.aabb_min.y()) / 2);
   const double tool_radius = tool_half.norm();
@@ -252,22 +252,23 @@ Scene make_scene(const ToolModel& tool, const std::string& tool_name, const Scen
 
   // A lamp above the table and ambient light; the camera's exposure, white balance, blur and noise.
   const Vec3 centre(0, 0, scene.support_height);
+  Capture& c = scene.capture;
   if (options.random_lighting) {
     const double a = rng.uniform(0, 2 * kPi), r = rng.uniform(0.2, 1.4);
-    scene.light.position = Vec3(r * std::cos(a), r * std::sin(a), rng.uniform(1.0, 2.2));
-    scene.light.colour = Vec3(1, rng.uniform(0.9, 1.0), rng.uniform(0.75, 1.0));
-    scene.light.intensity = rng.uniform(0.7, 1.4) * (scene.light.position - centre).squaredNorm();
+    c.light.position = Vec3(r * std::cos(a), r * std::sin(a), rng.uniform(1.0, 2.2));
+    c.light.colour = Vec3(1, rng.uniform(0.9, 1.0), rng.uniform(0.75, 1.0));
+    c.light.intensity = rng.uniform(0.7, 1.4) * (c.light.position - centre).squaredNorm();
     const double ambient = rng.uniform(0.15, 0.45);
-    scene.light.ambient = ambient * Vec3(rng.uniform(0.9, 1.05), 1, rng.uniform(0.9, 1.1));
-    scene.light.softness = rng.uniform(4, 16);
-    scene.exposure = rng.uniform(0.8, 1.2);
-    scene.white_balance = Vec3(rng.uniform(0.9, 1.1), 1, rng.uniform(0.9, 1.1));
-    scene.blur_sigma = rng.uniform(0.4, 1.0);
-    scene.noise_sigma = rng.uniform(1.5, 4);
+    c.light.ambient = ambient * Vec3(rng.uniform(0.9, 1.05), 1, rng.uniform(0.9, 1.1));
+    c.light.softness = rng.uniform(4, 16);
+    c.exposure = rng.uniform(0.8, 1.2);
+    c.white_balance = Vec3(rng.uniform(0.9, 1.1), 1, rng.uniform(0.9, 1.1));
+    c.blur_sigma = rng.uniform(0.4, 1.0);
+    c.noise_sigma = rng.uniform(1.5, 4);
   } else {
-    scene.light.position = eye + Vec3(0, 0, 0.6);
-    scene.light.intensity = (scene.light.position - centre).squaredNorm();
-    scene.light.ambient = Vec3::Constant(0.3);
+    c.light.position = eye + Vec3(0, 0, 0.6);
+    c.light.intensity = (c.light.position - centre).squaredNorm();
+    c.light.ambient = Vec3::Constant(0.3);
   }
   scene.start_yaw = rng.uniform(0, 2 * kPi);
   scene.turn = deg(options.turn_deg.draw(rng)) * (rng.bernoulli(0.5) ? 1 : -1);

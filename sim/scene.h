@@ -67,6 +67,16 @@ struct Light {
   double softness = 8;  // the penumbra of tool shadows (larger: harder)
 };
 
+// How the frame is captured beyond the geometry: the light, and the sensor's exposure, white balance, blur, noise
+// and depth noise. A turntable Scene, a table-top scene and the view rendered from either hold one each.
+struct Capture {
+  Light light;
+  double exposure = 1;
+  Vec3 white_balance = Vec3::Ones();
+  double blur_sigma = 0.7, noise_sigma = 2.5;  // colour image: pixels, 8-bit levels
+  bool depth_noise = true;                     // false: exact depth (rounded to whole mm), no holes
+};
+
 struct Scene {
   std::string tool_name;  // "knife_01"
   ToolModel tool;
@@ -79,11 +89,7 @@ struct Scene {
   Vec3 turntable_centre = Vec3::Zero();  // world, on the support surface
   Vec2 tool_offset = Vec2::Zero();       // from the turntable centre at frame 1, support plane
   double start_yaw = 0, turn = 0;        // radians
-  Light light;
-  double exposure = 1;
-  Vec3 white_balance = Vec3::Ones();
-  double blur_sigma = 0.7, noise_sigma = 2.5;  // colour image: pixels, 8-bit levels
-  bool depth_noise = true;
+  Capture capture;
 };
 
 // The scene of one tool: camera, support, table, background and lights drawn from `rng` and `options`.

@@ -88,7 +88,7 @@ nlohmann::json frame_json(const Scene& scene, const FrameState& state, int frame
   const CameraIntrinsics& k = scene.intrinsics;
   json j;
   j["format"] = "affctx-scene-1";
-  set_camera_json(j, k, scene.world_from_camera, scene.depth_noise);
+  set_camera_json(j, k, scene.world_from_camera, scene.capture.depth_noise);
   json support = {{"kind", scene.support_kind}, {"height", scene.support_height}};
   if (scene.turntable >= 0) {
     const Solid& s = scene.solids[scene.turntable];
@@ -118,7 +118,7 @@ nlohmann::json frame_json(const Scene& scene, const FrameState& state, int frame
                       {"size", solid_size(s)}});
   }
   j["solids"] = solids;
-  j["light"] = {{"position", vec3(scene.light.position)}, {"ambient", vec3(scene.light.ambient)}};
+  j["light"] = {{"position", vec3(scene.capture.light.position)}, {"ambient", vec3(scene.capture.light.ambient)}};
   j["frame"] = {{"index", state.frame}, {"frames", frames}, {"turntable_yaw", state.yaw}};
   return j;
 }

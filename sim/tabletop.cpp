@@ -72,21 +72,22 @@ void add_room(TabletopScene& scene, const TabletopSpec& spec, Rng& rng) {
 }
 
 void add_lights(TabletopScene& scene, const TabletopSpec& spec, Rng& rng) {
+  Capture& c = scene.capture;
   if (spec.random_lighting) {
     const double a = rng.uniform(0, 2 * kPi), r = rng.uniform(0.1, 1.0);
-    scene.light.position = Vec3(r * std::cos(a), r * std::sin(a), rng.uniform(1.2, 2.2));
-    scene.light.colour = Vec3(1, rng.uniform(0.9, 1.0), rng.uniform(0.8, 1.0));
-    scene.light.intensity = rng.uniform(0.8, 1.3) * scene.light.position.squaredNorm();
-    scene.light.ambient = rng.uniform(0.15, 0.4) * Vec3(rng.uniform(0.9, 1.05), 1, rng.uniform(0.9, 1.1));
-    scene.light.softness = rng.uniform(4, 16);
-    scene.exposure = rng.uniform(0.85, 1.15);
-    scene.white_balance = Vec3(rng.uniform(0.92, 1.08), 1, rng.uniform(0.92, 1.08));
-    scene.blur_sigma = rng.uniform(0.4, 0.9);
-    scene.noise_sigma = rng.uniform(1.5, 3.5);
+    c.light.position = Vec3(r * std::cos(a), r * std::sin(a), rng.uniform(1.2, 2.2));
+    c.light.colour = Vec3(1, rng.uniform(0.9, 1.0), rng.uniform(0.8, 1.0));
+    c.light.intensity = rng.uniform(0.8, 1.3) * c.light.position.squaredNorm();
+    c.light.ambient = rng.uniform(0.15, 0.4) * Vec3(rng.uniform(0.9, 1.05), 1, rng.uniform(0.9, 1.1));
+    c.light.softness = rng.uniform(4, 16);
+    c.exposure = rng.uniform(0.85, 1.15);
+    c.white_balance = Vec3(rng.uniform(0.92, 1.08), 1, rng.uniform(0.92, 1.08));
+    c.blur_sigma = rng.uniform(0.4, 0.9);
+    c.noise_sigma = rng.uniform(1.5, 3.5);
   } else {
-    scene.light.position = scene.world_from_camera.translation() + Vec3(0, 0, 0.6);
-    scene.light.intensity = scene.light.position.squaredNorm();
-    scene.light.ambient = Vec3::Constant(0.3);
+    c.light.position = scene.world_from_camera.translation() + Vec3(0, 0, 0.6);
+    c.light.intensity = c.light.position.squaredNorm();
+    c.light.ambient = Vec3::Constant(0.3);
   }
 }
 
@@ -134,7 +135,7 @@ TabletopScene make_tabletop(const TabletopSpec& spec, uint64_t seed) {
   scene.intrinsics = spec.camera.intrinsics;
   scene.world_from_camera = spec.camera.pose();
   scene.table_half_size = spec.table_half_size;
-  scene.depth_noise = spec.depth_noise;
+  scene.capture.depth_noise = spec.depth_noise;
   // Separate streams, so that the models do not change when, say, the lighting draws one more number.
   Rng rng(seed ^ 0x7AB1E70Dull);
   Rng pick_rng(rng.next()), model_rng(rng.next()), place_rng(rng.next()), room_rng(rng.next());
@@ -209,12 +210,7 @@ TabletopFrame render_tabletop(const TabletopScene& scene) {
   for (const Solid& s : scene.solids) view.solids.push_back({&s, s.pose});
   for (const TabletopObject& o : scene.objects) view.tools.push_back({&o.model, o.world_from_object});
   for (const TabletopProp& p : scene.props) view.tools.push_back({&p.prop.model, p.world_from_prop});
-  view.light = scene.light;
-  view.exposure = scene.exposure;
-  view.white_balance = scene.white_balance;
-  view.blur_sigma = scene.blur_sigma;
-  view.noise_sigma = scene.noise_sigma;
-  view.depth_noise = scene.depth_noise;
+  view.capture = scene.capture;
   view.exact_penumbra = true;  // tall props (posts, pegs) would ring their shadows otherwise
   RenderedFrame rendered = render_view(view, scene.seed ^ 0x7E4D3Bull);
 

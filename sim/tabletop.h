@@ -80,11 +80,7 @@ struct TabletopScene {
   std::vector<TabletopObject> objects;
   std::vector<TabletopProp> props;
   std::vector<Solid> solids;  // table, floor, wall (what the renderer needs; not in the ground truth JSON)
-  Light light;
-  double exposure = 1;
-  Vec3 white_balance = Vec3::Ones();
-  double blur_sigma = 0.7, noise_sigma = 2.5;
-  bool depth_noise = true;
+  Capture capture;
 };
 
 // The scene of `spec` for `seed`. Throws std::invalid_argument naming an unknown object or prop, and

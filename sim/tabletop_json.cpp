@@ -59,7 +59,7 @@ json tabletop_json(const TabletopScene& scene) {
   json j;
   j["format"] = "affctx-tabletop-1";
   j["seed"] = scene.seed;
-  set_camera_json(j, k, scene.world_from_camera, scene.depth_noise);
+  set_camera_json(j, k, scene.world_from_camera, scene.capture.depth_noise);
   json table = {{"half_size", {scene.table_half_size.x(), scene.table_half_size.y()}}};
   for (const Solid& s : scene.solids) {
     if (s.name != "table") continue;
@@ -131,7 +131,7 @@ TabletopScene tabletop_from_json(const json& j) {
     scene.intrinsics.height = j.at("image").at("height").get<int>();
     scene.world_from_camera = pose_from_json(cam.at("world_from_camera"));
     where = "depth";
-    scene.depth_noise = j.at("depth").at("noise").get<bool>();
+    scene.capture.depth_noise = j.at("depth").at("noise").get<bool>();
     where = "table";
     const json& half = j.at("table").at("half_size");
     scene.table_half_size = Vec2(half.at(0).get<double>(), half.at(1).get<double>());

@@ -231,7 +231,7 @@ TEST(Render, KinectLikeDepth) {
   const Scene scene = test_scene("pot", 3, true);
   const RenderedFrame noisy = render_frame(scene, frame_state(scene, 1, 4), 2);
   Scene exact_scene = scene;
-  exact_scene.depth_noise = false;
+  exact_scene.capture.depth_noise = false;
   const RenderedFrame exact = render_frame(exact_scene, frame_state(scene, 1, 4), 2);
   int holes = 0, both = 0;
   double error = 0;
