@@ -115,18 +115,41 @@ std::vector<TrueObject> true_objects(const sim::TabletopScene& scene, const Eige
   return out;
 }
 
+std::map<int, cv::Rect> instance_boxes(const cv::Mat& instance) {
+  std::map<int, std::array<int, 4>> extent;  // x1, y1, x2, y2
+  for (int y = 0; y < instance.rows; ++y) {
+    const uint8_t* row = instance.ptr<uint8_t>(y);
+    for (int x = 0; x < instance.cols; ++x) {
+      if (row[x] == 0) continue;
+      const auto [it, fresh] = extent.try_emplace(row[x], std::array<int, 4>{x, y, x, y});
+      if (fresh) continue;
+      auto& e = it->second;
+      e = {std::min(e[0], x), std::min(e[1], y), std::max(e[2], x), std::max(e[3], y)};
+    }
+  }
+  std::map<int, cv::Rect> boxes;
+  for (const auto& [value, e] : extent) boxes.emplace(value, cv::Rect(e[0], e[1], e[2] - e[0] + 1, e[3] - e[1] + 1));
+  return boxes;
+}
+
+Box corner_box(const cv::Rect& r) {
+  return {static_cast<float>(r.x), static_cast<float>(r.y), static_cast<float>(r.x + r.width - 1),
+          static_cast<float>(r.y + r.height - 1)};
+}
+
 train::Prediction truth_prediction(const sim::TabletopScene& scene, const sim::TabletopFrame& frame,
                                    std::vector<std::string>* categories) {
   train::Prediction truth;
   truth.label = frame.label;
   if (categories) categories->clear();
+  const std::map<int, cv::Rect> boxes = instance_boxes(frame.instance);
   for (const auto& o : scene.objects) {
+    const auto box = boxes.find(o.instance);
+    if (box == boxes.end()) continue;  // hidden behind another object
+    const cv::Rect& r = box->second;
     const cv::Mat mask = frame.instance == o.instance;
-    if (cv::countNonZero(mask) == 0) continue;  // hidden behind another object
-    const cv::Rect r = cv::boundingRect(mask);
     train::PredictedObject object;
-    object.box = {static_cast<float>(r.x), static_cast<float>(r.y), static_cast<float>(r.x + r.width - 1),
-                  static_cast<float>(r.y + r.height - 1)};
+    object.box = corner_box(r);
     object.objectness = 1;
     // Its affordances on its own pixels (a box around a spoon in a bowl holds the bowl's contain pixels too).
     cv::Mat own = cv::Mat::zeros(frame.label.size(), frame.label.type());

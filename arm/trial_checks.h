@@ -11,6 +11,7 @@
 //             object's box (its model's bounding box in its own frame)
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +19,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "layers/boxes.h"
 #include "sim/tabletop.h"
 #include "train/predictor.h"
 
@@ -47,6 +49,12 @@ struct TrueObject {
 // Every object and prop of the scene, regions sampled every `spacing` metres.
 std::vector<TrueObject> true_objects(const sim::TabletopScene& scene, const Eigen::Isometry3d& world_from_base,
                                      double spacing = 0.004);
+// Each instance's tight box in an instance map (CV_8U, 0 none), by instance value, in one pass; an instance the
+// frame does not show has none.
+std::map<int, cv::Rect> instance_boxes(const cv::Mat& instance);
+// A pixel rectangle as a box with inclusive corners (layers/boxes.h).
+Box corner_box(const cv::Rect& r);
+
 // The scene's truth as a perfect detector gives it: one detection per visible object (its box the tight box of its
 // instance pixels, its affordances counted on the true label map over those pixels), and each one's category.
 train::Prediction truth_prediction(const sim::TabletopScene& scene, const sim::TabletopFrame& frame,

@@ -453,20 +453,15 @@ bool names(const std::string& goal, const std::string& word) {
   return false;
 }
 
-// The true object (index into objects, -1: none) whose instance box overlaps the detection's by IoU >= 0.5, the
-// best one: the detection criterion.
-int box_object(const Box& box, const cv::Mat& instance, const std::vector<TrueObject>& objects) {
+// The true object (index into objects, -1: none) whose instance box (instance_boxes) overlaps the detection's by
+// IoU >= 0.5, the best one: the detection criterion.
+int box_object(const Box& box, const std::map<int, cv::Rect>& boxes, const std::vector<TrueObject>& objects) {
   int best = -1;
-  double best_iou = 0.5;
+  float best_iou = 0.5f;
   for (size_t k = 0; k < objects.size(); ++k) {
-    const cv::Mat mask = instance == objects[k].instance;
-    if (cv::countNonZero(mask) == 0) continue;
-    const cv::Rect r = cv::boundingRect(mask);
-    const double ix = std::min<double>(box[2], r.x + r.width - 1) - std::max<double>(box[0], r.x) + 1;
-    const double iy = std::min<double>(box[3], r.y + r.height - 1) - std::max<double>(box[1], r.y) + 1;
-    if (ix <= 0 || iy <= 0) continue;
-    const double inter = ix * iy;
-    const double iou = inter / ((box[2] - box[0] + 1) * (box[3] - box[1] + 1) + double(r.width) * r.height - inter);
+    const auto found = boxes.find(objects[k].instance);
+    if (found == boxes.end()) continue;
+    const float iou = box_iou(box, corner_box(found->second));
     if (iou >= best_iou) {
       best_iou = iou;
       best = static_cast<int>(k);
@@ -523,12 +518,13 @@ void run_compound(TrialResult& r, sim::TabletopScene scene, sim::TabletopFrame f
     std::map<int, ObjectGeometry> geometry;
     std::vector<std::optional<Eigen::Vector3d>> positions;
     std::vector<int> truth_of_detection;
+    const std::map<int, cv::Rect> boxes = instance_boxes(frame.instance);
     for (size_t i = 0; i < prediction.objects.size(); ++i) {
       const ObjectGeometry g = detection_geometry(prediction, static_cast<int>(i), frame.depth, camera, config.act.geometry);
       positions.push_back(g.object_points > 0 ? std::optional<Eigen::Vector3d>(g.object_centroid) : std::nullopt);
       geometry.emplace(static_cast<int>(i), g);
       // The object it is: the box's (IoU >= 0.5), else the one most of its labelled pixels lie on.
-      int k = box_object(prediction.objects[i].box, frame.instance, objects);
+      int k = box_object(prediction.objects[i].box, boxes, objects);
       if (k < 0) k = detection_object(prediction, static_cast<int>(i), -1, frame.instance, objects);
       truth_of_detection.push_back(k);
     }
