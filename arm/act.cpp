@@ -106,20 +106,6 @@ ActOptions parse_act(const YAML::Node& node, const std::string& file) {
   return o;
 }
 
-// The affordance ids a task needs on its object, the one it acts on first.
-std::vector<int> needed_affordances(Task task) {
-  switch (task) {
-    case Task::kGrasp: return {datasets::kGrasp};
-    case Task::kWrapGrasp: return {datasets::kWrapGrasp};
-    case Task::kContain: return {datasets::kContain};
-    case Task::kSupport: return {datasets::kSupport};
-    case Task::kPound: return {datasets::kGrasp, datasets::kPound};
-    case Task::kCut: return {datasets::kGrasp, datasets::kCut};
-    case Task::kScoop: return {datasets::kGrasp, datasets::kScoop};
-  }
-  return {};
-}
-
 std::string affordance_name(int id) { return datasets::affordance_names().at(static_cast<size_t>(id)); }
 
 nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -152,6 +138,19 @@ const char* task_name(Task task) {
 }
 
 bool task_needs_target(Task task) { return task == Task::kPound || task == Task::kCut || task == Task::kScoop; }
+
+std::vector<int> needed_affordances(Task task) {
+  switch (task) {
+    case Task::kGrasp: return {datasets::kGrasp};
+    case Task::kWrapGrasp: return {datasets::kWrapGrasp};
+    case Task::kContain: return {datasets::kContain};
+    case Task::kSupport: return {datasets::kSupport};
+    case Task::kPound: return {datasets::kGrasp, datasets::kPound};
+    case Task::kCut: return {datasets::kGrasp, datasets::kCut};
+    case Task::kScoop: return {datasets::kGrasp, datasets::kScoop};
+  }
+  return {};
+}
 
 ActConfig load_act_config(const std::filesystem::path& file) {
   const YAML::Node root = read_yaml_file(file, "the arm config");

@@ -34,6 +34,9 @@ enum class Task { kGrasp, kWrapGrasp, kContain, kSupport, kPound, kCut, kScoop }
 Task parse_task(const std::string& name);
 const char* task_name(Task task);
 bool task_needs_target(Task task);  // pound, cut, scoop: the peg, the string, the beans
+// The affordance ids a task needs on its object, the one it acts on first (the grasp of a tool task, then its
+// functional part: {grasp, pound}).
+std::vector<int> needed_affordances(Task task);
 
 struct ActOptions {
   int min_pixels = 50;  // pixels of an affordance a detection must have to be chosen for it

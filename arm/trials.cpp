@@ -27,6 +27,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr double kPi = 3.14159265358979323846;
 
+// The paper's small cuboid (3 cm) held from above: its centre half its height back along the approach from its
+// bottom (the TCP frame's z points down, out of the fingers).
+const Eigen::Vector3d kCuboidHalfHeight(0, 0, 0.015);
+
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // FNV-1a of the case's id, mixed with the seed and the trial: every method sees the same scene for a trial.
@@ -275,9 +279,9 @@ void run_single(TrialResult& r, const sim::TabletopScene& scene, const sim::Tabl
     return picture();
   }
   log["chosen"] = outcome.object;
-  const int first_affordance = datasets::affordance_id(r.c.task == "wrap-grasp" ? "wrap-grasp"
-                                             : r.c.task == "contain" ? "contain"
-                                             : r.c.task == "support" ? "support" : "grasp");
+  // The task's affordances: what it acts on first (the grasp, or the place's region), then a tool's part.
+  const std::vector<int> needed = needed_affordances(request.task);
+  const int first_affordance = needed.front();
   const int on = detection_object(prediction, outcome.object, first_affordance, frame.instance, objects);
   log["chosen_on"] = on >= 0 ? objects[static_cast<size_t>(on)].name : "";
   if (on != target) {
@@ -296,7 +300,7 @@ void run_single(TrialResult& r, const sim::TabletopScene& scene, const sim::Tabl
   // Plan: the planned motion judged on the truth before any IK: the grasp where the fingers will close, the
   // release point, the tool's true region along its planned contacts. A wrong target is a wrong plan.
   const bool place = request.task == Task::kContain || request.task == Task::kSupport;
-  const int grasp_on = request.task == Task::kWrapGrasp ? datasets::kWrapGrasp : datasets::kGrasp;
+  const int grasp_on = first_affordance;  // a pick's or a tool task's grasp (unused by the places)
   const Primitive& planned = outcome.primitive;
   Check planned_check;
   planned_check.ok = true;
@@ -304,7 +308,7 @@ void run_single(TrialResult& r, const sim::TabletopScene& scene, const sim::Tabl
     const int release = event_waypoint(planned, GripperEvent::open);
     const Eigen::Isometry3d& tcp = planned.waypoints.at(static_cast<size_t>(release)).base_from_tcp;
     planned_check = check_place(objects[target], first_affordance, tcp * config.act.held_point,
-                                tcp * (config.act.held_point - Eigen::Vector3d(0, 0, 0.015)), options.checks);
+                                tcp * (config.act.held_point - kCuboidHalfHeight), options.checks);
   } else {
     const int close = event_waypoint(planned, GripperEvent::close);
     const Eigen::Isometry3d& grasp = planned.waypoints.at(static_cast<size_t>(close)).base_from_tcp;
@@ -314,9 +318,8 @@ void run_single(TrialResult& r, const sim::TabletopScene& scene, const sim::Tabl
       const Eigen::Isometry3d tcp_from_tool = grasp.inverse() * objects[target].base_from_object;
       std::vector<Eigen::Isometry3d> tool_poses;
       for (const auto& tcp : swept_waypoints(planned, static_cast<size_t>(close))) tool_poses.push_back(tcp * tcp_from_tool);
-      const int use = request.task == Task::kPound ? datasets::kPound
-                      : request.task == Task::kCut ? datasets::kCut : datasets::kScoop;
-      planned_check = check_tool_use(objects[target], use, tool_poses, objects[static_cast<size_t>(prop)], options.checks);
+      planned_check =
+          check_tool_use(objects[target], needed.back(), tool_poses, objects[static_cast<size_t>(prop)], options.checks);
     }
   }
   if (!planned_check.ok) {
@@ -378,7 +381,7 @@ void run_single(TrialResult& r, const sim::TabletopScene& scene, const sim::Tabl
     case Task::kContain:
     case Task::kSupport: {
       const Eigen::Isometry3d bottom = arm.object_pose("cuboid");
-      const Eigen::Vector3d centre = bottom * Eigen::Vector3d(0, 0, -0.015);
+      const Eigen::Vector3d centre = bottom * -kCuboidHalfHeight;
       task = check_place(objects[target], first_affordance, bottom.translation(), centre, options.checks);
       log["released_bottom"] = vec_json(bottom.translation());
       break;
@@ -386,9 +389,7 @@ void run_single(TrialResult& r, const sim::TabletopScene& scene, const sim::Tabl
     case Task::kPound:
     case Task::kCut:
     case Task::kScoop: {
-      const int use = request.task == Task::kPound ? datasets::kPound
-                      : request.task == Task::kCut ? datasets::kCut : datasets::kScoop;
-      task = check_tool_use(objects[target], use, rp.held_poses[target], objects[static_cast<size_t>(prop)],
+      task = check_tool_use(objects[target], needed.back(), rp.held_poses[target], objects[static_cast<size_t>(prop)],
                             options.checks);
       break;
     }
