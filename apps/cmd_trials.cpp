@@ -71,6 +71,8 @@ void run_trials(const TrialsArgs& args) {
                                   " is not a class-aware model (model.detector: classes)");
   }
   std::vector<arm::TrialMethod> methods;
+  const bool compound =
+      std::any_of(cases.begin(), cases.end(), [](const arm::TrialCase& c) { return c.scenario == "pddl"; });
   std::vector<std::string> runs;
   if (!args.run.empty()) runs.push_back(args.run);
   runs.insert(runs.end(), args.baselines.begin(), args.baselines.end());
@@ -95,7 +97,6 @@ void run_trials(const TrialsArgs& args) {
       m.classes = [classes](const cv::Mat& bgr, const cv::Mat& depth) {
         return arm::class_detections(classes->predict(bgr, depth));
       };
-    const bool compound = std::any_of(cases.begin(), cases.end(), [](const arm::TrialCase& c) { return c.scenario == "pddl"; });
     std::cout << "method " << name << ": " << p->weights().string();
     if (compound)
       std::cout << (classes ? std::string(", classes from ") + (classes == p ? "itself" : args.detector_run)

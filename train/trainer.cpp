@@ -274,6 +274,7 @@ std::vector<datasets::SampleRef> Trainer::order_of_epoch(int64_t epoch) const {
 void Trainer::skip_to_epoch(int64_t epoch) { s_->iteration = std::max(s_->iteration, epoch * s_->per_epoch); }
 
 int64_t Trainer::iteration() const { return s_->iteration; }
+int64_t Trainer::steps_this_run() const { return s_->done_here; }
 int64_t Trainer::total() const { return s_->total; }
 int64_t Trainer::per_epoch() const { return s_->per_epoch; }
 
@@ -281,8 +282,9 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
   Trainer trainer(ex, options);
   trainer.start();
   StopSignalScope signals;
-  int64_t done_here = 0;
-  const auto stopping = [&] { return stop_requested() || (options.stop_after > 0 && done_here >= options.stop_after); };
+  const auto stopping = [&] {
+    return stop_requested() || (options.stop_after > 0 && trainer.steps_this_run() >= options.stop_after);
+  };
   while (trainer.iteration() < trainer.total() && !stopping()) {
     const int64_t epoch = trainer.iteration() / trainer.per_epoch();
     datasets::Prefetcher prefetcher(trainer.data(), trainer.order_of_epoch(epoch), ex.prefetch,
@@ -294,7 +296,6 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
         break;
       }
       trainer.step(std::move(*sample));
-      ++done_here;
       const int64_t it = trainer.iteration();
       const bool stop = stopping();
       if (it % ex.checkpoint_interval == 0 || it == trainer.total() || stop) trainer.checkpoint();

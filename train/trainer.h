@@ -66,6 +66,7 @@ class Trainer {
   const datasets::UmdDataset& data() const;
   std::vector<datasets::SampleRef> order_of_epoch(int64_t epoch) const;
   int64_t iteration() const;   // iterations done, counting those before a resume
+  int64_t steps_this_run() const;  // iterations this Trainer did (not those before a resume)
   int64_t total() const;       // of the schedule
   int64_t per_epoch() const;   // samples (iterations) per epoch
 
