@@ -108,11 +108,10 @@ ActOptions parse_act(const YAML::Node& node, const std::string& file) {
 
 std::string affordance_name(int id) { return datasets::affordance_names().at(static_cast<size_t>(id)); }
 
-nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 nlohmann::json pose_json(const Eigen::Isometry3d& pose) {
   const Eigen::Quaterniond q(pose.linear());
-  return {{"position", vec_json(pose.translation())}, {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}},
+  return {{"position", sim::vec3_to_json(pose.translation())}, {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}},
           {"matrix", sim::pose_to_json(pose)}};
 }
 
@@ -326,8 +325,8 @@ nlohmann::json outcome_to_json(const ActOutcome& outcome, const train::Predictio
   j["ok"] = outcome.ok;
   j["stage"] = outcome.stage;
   j["message"] = outcome.message;
-  if (request.target) j["request_target"] = vec_json(*request.target);
-  if (request.destination) j["request_destination"] = vec_json(*request.destination);
+  if (request.target) j["request_target"] = sim::vec3_to_json(*request.target);
+  if (request.destination) j["request_destination"] = sim::vec3_to_json(*request.destination);
   j["detections"] = prediction.objects.size();
   j["object"] = outcome.object;
   if (outcome.object >= 0) {
@@ -340,8 +339,8 @@ nlohmann::json outcome_to_json(const ActOutcome& outcome, const train::Predictio
       nlohmann::json a = {{"status", status_name(g.status)}, {"pixels", g.pixels}, {"points", g.points},
                           {"missing_depth", g.missing_depth}, {"outliers", g.outliers}};
       if (g.ok()) {
-        a["centroid"] = vec_json(g.centroid);
-        a["axis"] = vec_json(g.axis);
+        a["centroid"] = sim::vec3_to_json(g.centroid);
+        a["axis"] = sim::vec3_to_json(g.axis);
         a["extent_along"] = g.extent_along;
         a["extent_across"] = g.extent_across;
         if (g.height_status == GeometryStatus::kOk) a["height_above_table"] = g.height_centroid;
@@ -353,17 +352,17 @@ nlohmann::json outcome_to_json(const ActOutcome& outcome, const train::Predictio
     j["table_plane_found"] = outcome.geometry.table.found;
   }
   if (outcome.grasp && outcome.grasp->ok()) {
-    j["grasp"] = {{"pose", pose_json(outcome.grasp->base_from_tcp)}, {"handle_axis", vec_json(outcome.grasp->handle_axis)},
+    j["grasp"] = {{"pose", pose_json(outcome.grasp->base_from_tcp)}, {"handle_axis", sim::vec3_to_json(outcome.grasp->handle_axis)},
                   {"width", outcome.grasp->width}};
   }
   if (outcome.place && outcome.place->ok())
-    j["place_point"] = {{"position", vec_json(outcome.place->position)}, {"from_rim", outcome.place->from_rim}};
+    j["place_point"] = {{"position", sim::vec3_to_json(outcome.place->position)}, {"from_rim", outcome.place->from_rim}};
   if (outcome.functional && outcome.functional->ok())
-    j["functional_point"] = {{"position", vec_json(outcome.functional->point)},
-                             {"offset_from_grasp", vec_json(outcome.functional->offset_from_grasp)},
+    j["functional_point"] = {{"position", sim::vec3_to_json(outcome.functional->point)},
+                             {"offset_from_grasp", sim::vec3_to_json(outcome.functional->offset_from_grasp)},
                              {"along_tool_axis", outcome.functional->along_tool_axis}};
   if (outcome.edge && outcome.edge->ok())
-    j["cut_edge"] = {{"midpoint", vec_json(outcome.edge->midpoint)}, {"direction", vec_json(outcome.edge->direction)},
+    j["cut_edge"] = {{"midpoint", sim::vec3_to_json(outcome.edge->midpoint)}, {"direction", sim::vec3_to_json(outcome.edge->direction)},
                      {"length", outcome.edge->length}, {"along_tool_axis", outcome.edge->along_tool_axis}};
   if (!outcome.primitive.waypoints.empty()) {
     nlohmann::json waypoints = nlohmann::json::array();
@@ -371,7 +370,7 @@ nlohmann::json outcome_to_json(const ActOutcome& outcome, const train::Predictio
       waypoints.push_back({{"label", w.label}, {"tcp", pose_json(w.base_from_tcp)},
                            {"gripper", w.gripper == GripperEvent::none ? "" : w.gripper == GripperEvent::open ? "open" : "close"}});
     j["primitive"] = {{"name", outcome.primitive.name}, {"waypoints", waypoints},
-                      {"tcp_from_point", vec_json(outcome.primitive.tcp_from_point)}};
+                      {"tcp_from_point", sim::vec3_to_json(outcome.primitive.tcp_from_point)}};
   }
   if (outcome.stage == "plan" || outcome.stage == "done") {
     nlohmann::json plan = {{"ok", outcome.path.ok}, {"samples", outcome.path.trajectory.samples.size()},

@@ -26,7 +26,6 @@ std::string vector_text(const Eigen::Vector3d& p) {
   return s.str();
 }
 
-nlohmann::json vector_json(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
 
 Eigen::Vector3d vector_from_json(const nlohmann::json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
@@ -89,12 +88,12 @@ void save_kept_state(const std::filesystem::path& file, const KeptState& state) 
     e["affordances"] = nlohmann::json::array();
     for (int id = 1; id <= datasets::kNumAffordances; ++id)
       if (o.has(id)) e["affordances"].push_back(datasets::affordance_names()[id]);
-    e["position"] = o.position ? vector_json(*o.position) : nlohmann::json();
+    e["position"] = o.position ? sim::vec3_to_json(*o.position) : nlohmann::json();
     e["grasp"] = o.kept_grasp ? sim::pose_to_json(*o.kept_grasp) : nlohmann::json();
     j["objects"].push_back(e);
   }
   j["props"] = nlohmann::json::array();
-  for (const auto& p : state.props) j["props"].push_back({{"name", p.name}, {"kind", p.kind}, {"position", vector_json(p.position)}});
+  for (const auto& p : state.props) j["props"].push_back({{"name", p.name}, {"kind", p.kind}, {"position", sim::vec3_to_json(p.position)}});
   j["relations"] = nlohmann::json::array();
   for (const auto& r : state.relations) j["relations"].push_back(r.text());
   write_file_atomically(file, j.dump(2) + "\n");

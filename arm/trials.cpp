@@ -20,6 +20,7 @@
 #include "arm/task_planning.h"
 #include "datasets/label_overlay.h"
 #include "datasets/umd_format.h"
+#include "sim/scene_json.h"
 
 namespace affctx::arm {
 namespace {
@@ -42,7 +43,6 @@ uint64_t scene_seed(const TrialCase& c, int trial, uint64_t seed) {
   return h ^ (h >> 31);
 }
 
-nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 // The UMD categories without `affordance` (the multiple scenario's distractors).
 std::vector<std::string> categories_without(int affordance) {
@@ -296,7 +296,7 @@ void run_single(TrialResult& r, const sim::TabletopScene& scene, const sim::Tabl
     fail(r, "plan", "geometry", outcome.message);
     return picture();
   }
-  log["target"] = vec_json(outcome.target);
+  log["target"] = sim::vec3_to_json(outcome.target);
   // Plan: the planned motion judged on the truth before any IK: the grasp where the fingers will close, the
   // release point, the tool's true region along its planned contacts. A wrong target is a wrong plan.
   const bool place = request.task == Task::kContain || request.task == Task::kSupport;
@@ -312,7 +312,7 @@ void run_single(TrialResult& r, const sim::TabletopScene& scene, const sim::Tabl
   } else {
     const int close = event_waypoint(planned, GripperEvent::close);
     const Eigen::Isometry3d& grasp = planned.waypoints.at(static_cast<size_t>(close)).base_from_tcp;
-    log["grasp"] = vec_json(grasp.translation());
+    log["grasp"] = sim::vec3_to_json(grasp.translation());
     planned_check = check_grasp(objects[target], grasp_on, grasp, options.checks);
     if (planned_check.ok && prop >= 0) {
       const Eigen::Isometry3d tcp_from_tool = grasp.inverse() * objects[target].base_from_object;
@@ -383,7 +383,7 @@ void run_single(TrialResult& r, const sim::TabletopScene& scene, const sim::Tabl
       const Eigen::Isometry3d bottom = arm.object_pose("cuboid");
       const Eigen::Vector3d centre = bottom * -kCuboidHalfHeight;
       task = check_place(objects[target], first_affordance, bottom.translation(), centre, options.checks);
-      log["released_bottom"] = vec_json(bottom.translation());
+      log["released_bottom"] = sim::vec3_to_json(bottom.translation());
       break;
     }
     case Task::kPound:

@@ -8,7 +8,6 @@ namespace affctx::sim {
 
 namespace {
 
-nlohmann::json vec3(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 std::string solid_kind(Solid::Kind kind) {
   switch (kind) {
@@ -23,7 +22,7 @@ std::string solid_kind(Solid::Kind kind) {
 nlohmann::json solid_size(const Solid& s) {
   switch (s.kind) {
     case Solid::Kind::kPlane: return nlohmann::json::object();
-    case Solid::Kind::kBox: return {{"half_extents", vec3(s.half_extents)}};
+    case Solid::Kind::kBox: return {{"half_extents", vec3_to_json(s.half_extents)}};
     case Solid::Kind::kCylinder: return {{"radius", s.radius}, {"half_height", s.half_height}};
     case Solid::Kind::kSphere: return {{"radius", s.radius}};
   }
@@ -31,6 +30,8 @@ nlohmann::json solid_size(const Solid& s) {
 }
 
 }  // namespace
+
+nlohmann::json vec3_to_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 nlohmann::json pose_to_json(const Pose& pose) {
   nlohmann::json rows = nlohmann::json::array();
@@ -104,10 +105,10 @@ nlohmann::json frame_json(const Scene& scene, const FrameState& state, int frame
                              {"category", tool.category},
                              {"world_from_tool", pose_to_json(state.world_from_tool)},
                              {"camera_from_tool", pose_to_json(camera_from_tool(scene, state))},
-                             {"center_of_mass", vec3(tool.center_of_mass)},
+                             {"center_of_mass", vec3_to_json(tool.center_of_mass)},
                              {"mass", tool.mass},
-                             {"aabb_min", vec3(tool.aabb_min)},
-                             {"aabb_max", vec3(tool.aabb_max)},
+                             {"aabb_min", vec3_to_json(tool.aabb_min)},
+                             {"aabb_max", vec3_to_json(tool.aabb_max)},
                              {"resting_on_z", scene.support_height},
                              {"parts", parts}}});
   json solids = json::array();
@@ -118,7 +119,7 @@ nlohmann::json frame_json(const Scene& scene, const FrameState& state, int frame
                       {"size", solid_size(s)}});
   }
   j["solids"] = solids;
-  j["light"] = {{"position", vec3(scene.capture.light.position)}, {"ambient", vec3(scene.capture.light.ambient)}};
+  j["light"] = {{"position", vec3_to_json(scene.capture.light.position)}, {"ambient", vec3_to_json(scene.capture.light.ambient)}};
   j["frame"] = {{"index", state.frame}, {"frames", frames}, {"turntable_yaw", state.yaw}};
   return j;
 }

@@ -11,7 +11,6 @@ namespace {
 
 using nlohmann::json;
 
-json vec3(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 Vec3 vec3_from(const json& j) {
   if (!j.is_array() || j.size() != 3) throw std::invalid_argument("expected [x, y, z]");
@@ -64,7 +63,7 @@ json tabletop_json(const TabletopScene& scene) {
   for (const Solid& s : scene.solids) {
     if (s.name != "table") continue;
     table["world_from_table"] = pose_to_json(s.pose);
-    table["half_extents"] = vec3(s.half_extents);
+    table["half_extents"] = vec3_to_json(s.half_extents);
   }
   j["table"] = table;
 
@@ -75,19 +74,19 @@ json tabletop_json(const TabletopScene& scene) {
       regions.push_back({{"affordance", labels::kNames[r.affordance]},
                          {"affordance_id", r.affordance},
                          {"points", r.points.size()},
-                         {"centroid", vec3(r.centroid)},
-                         {"aabb_min", vec3(r.aabb_min)},
-                         {"aabb_max", vec3(r.aabb_max)}});
+                         {"centroid", vec3_to_json(r.centroid)},
+                         {"aabb_min", vec3_to_json(r.aabb_min)},
+                         {"aabb_max", vec3_to_json(r.aabb_max)}});
     objects.push_back({{"name", o.name},
                        {"instance", o.instance},
                        {"category", o.category},
                        {"unseen", o.unseen},
                        {"world_from_object", pose_to_json(o.world_from_object)},
                        {"camera_from_object", pose_to_json(camera_from_world * o.world_from_object)},
-                       {"center_of_mass", vec3(o.model.center_of_mass)},
+                       {"center_of_mass", vec3_to_json(o.model.center_of_mass)},
                        {"mass", o.model.mass},
-                       {"aabb_min", vec3(o.model.aabb_min)},
-                       {"aabb_max", vec3(o.model.aabb_max)},
+                       {"aabb_min", vec3_to_json(o.model.aabb_min)},
+                       {"aabb_max", vec3_to_json(o.model.aabb_max)},
                        {"parts", parts_json(o.model, o.world_from_object)},
                        {"regions", regions}});
   }
@@ -101,12 +100,12 @@ json tabletop_json(const TabletopScene& scene) {
                      {"task_affordance", labels::kNames[p.prop.task_affordance]},
                      {"task_affordance_id", p.prop.task_affordance},
                      {"world_from_prop", pose_to_json(p.world_from_prop)},
-                     {"target", vec3(p.target_world)},
-                     {"target_prop", vec3(p.prop.target)},
-                     {"center_of_mass", vec3(m.center_of_mass)},
+                     {"target", vec3_to_json(p.target_world)},
+                     {"target_prop", vec3_to_json(p.prop.target)},
+                     {"center_of_mass", vec3_to_json(m.center_of_mass)},
                      {"mass", m.mass},
-                     {"aabb_min", vec3(m.aabb_min)},
-                     {"aabb_max", vec3(m.aabb_max)},
+                     {"aabb_min", vec3_to_json(m.aabb_min)},
+                     {"aabb_max", vec3_to_json(m.aabb_max)},
                      {"parts", parts_json(m, p.world_from_prop)}});
   }
   j["props"] = props;
