@@ -185,8 +185,7 @@ MergeResult merge_kept_state(const SymbolicScene& seen, const KeptState& kept, c
   for (size_t s = 0; s < scene.objects.size(); ++s) {
     if (matched[s]) continue;
     SceneObject& now = scene.objects[s];
-    std::string name = now.name;
-    for (int n = 2; names.count(name); ++n) name = now.name + "-" + std::to_string(n);
+    const std::string name = unique_name(now.name, names);
     if (name != now.name) result.report.push_back("new: '" + now.name + "' renamed '" + name + "' (a kept object has the name)");
     else result.report.push_back("new: '" + name + "' was not in the kept state");
     now.name = name;

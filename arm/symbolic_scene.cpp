@@ -53,13 +53,13 @@ std::string join(const std::vector<std::string>& words) {
   return s;
 }
 
+}  // namespace
+
 std::string unique_name(const std::string& base, const std::set<std::string>& taken) {
   if (!taken.count(base)) return base;
   for (int k = 2;; ++k)
     if (!taken.count(base + "-" + std::to_string(k))) return base + "-" + std::to_string(k);
 }
-
-}  // namespace
 
 const std::string& affordance_domain_text() {
   static const std::string text = kAffordanceDomainText;

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,9 @@ struct SceneOptions {
 SymbolicScene scene_from_prediction(const train::Prediction& prediction, const std::vector<std::string>& categories,
                                     const std::vector<std::optional<Eigen::Vector3d>>& positions,
                                     const SceneOptions& options = {});
+
+// `base`, or the first of "base-2", "base-3", ... not in `taken`: how scene names stay unique.
+std::string unique_name(const std::string& base, const std::set<std::string>& taken);
 
 // Adds a prop named after its kind ("peg", then "peg-2", ...); kind must be peg, string or beans.
 void add_prop(SymbolicScene& scene, const std::string& kind, const Eigen::Vector3d& position);
