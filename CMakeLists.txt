@@ -54,6 +54,8 @@ find_package(nlohmann_json 3 QUIET)
 affctx_require(nlohmann_json_FOUND "nlohmann JSON" nlohmann-json3-dev)
 find_package(Protobuf QUIET)
 affctx_require(Protobuf_FOUND "Protocol Buffers (to read Caffe .caffemodel weights)" "libprotobuf-dev protobuf-compiler")
+find_package(MPI QUIET COMPONENTS C)
+affctx_require(MPI_C_FOUND "MPI (Open MPI: data-parallel training, mpirun)" "libopenmpi-dev openmpi-bin")
 find_package(Threads REQUIRED)
 
 # Each folder is one library; dependencies point one way: autograd <- layers <- datasets/train/eval/arm <- apps.
@@ -76,7 +78,8 @@ affctx_library(affctx_layers layers affctx_autograd ${OpenCV_LIBS})
 affctx_library(affctx_sim sim affctx_autograd Eigen3::Eigen ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 affctx_library(affctx_datasets datasets affctx_layers affctx_sim ${OpenCV_LIBS} PkgConfig::MATIO
                HDF5::HDF5 Threads::Threads nlohmann_json::nlohmann_json)
-affctx_library(affctx_train train affctx_layers affctx_datasets yaml-cpp ${OpenCV_LIBS} HDF5::HDF5 protobuf::libprotobuf)
+affctx_library(affctx_train train affctx_layers affctx_datasets yaml-cpp ${OpenCV_LIBS} HDF5::HDF5 protobuf::libprotobuf
+               MPI::MPI_C)
 # train/ reads .caffemodel files through classes generated from our own minimal subset of Caffe's caffe.proto;
 # they land in the build tree as train/proto/caffe_weights.pb.{h,cc}.
 protobuf_generate(TARGET affctx_train PROTOS ${CMAKE_SOURCE_DIR}/train/proto/caffe_weights.proto

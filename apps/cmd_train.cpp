@@ -1,8 +1,15 @@
-// affctx train --config C.yaml [--out DIR] [--resume] [--set k=v ...]
+// affctx train --config C.yaml [--out DIR] [--resume] [--set k=v ...] [--ranks N]
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <memory>
+#include <thread>
 
 #include "apps/command.h"
+#include "train/distributed.h"
 #include "train/trainer.h"
 
 namespace affctx::apps {
@@ -13,8 +20,81 @@ struct TrainArgs {
   std::string out;
   bool resume = false;
   int64_t stop_after = 0;
+  int ranks = 1;
   std::vector<std::string> set;
 };
+
+// The mpirun command that runs this same training on `ranks` ranks of this machine, each with
+// OMP_NUM_THREADS threads (the caller's, else the cores shared out: one each on a 2-core machine with 2 ranks).
+std::vector<std::string> mpirun_command(const TrainArgs& args) {
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const char* threads_env = std::getenv("OMP_NUM_THREADS");
+  const std::string threads =
+      threads_env && *threads_env ? std::string(threads_env) : std::to_string(std::max(1u, cores / args.ranks));
+  std::vector<std::string> cmd{"mpirun", "-np", std::to_string(args.ranks)};
+  if (::geteuid() == 0) cmd.push_back("--allow-run-as-root");
+  if (static_cast<unsigned>(args.ranks) > cores) cmd.push_back("--oversubscribe");
+  // One thread per rank: each rank pinned to a core of its own; more threads: let them spread.
+  if (threads != "1") cmd.insert(cmd.end(), {"--bind-to", "none"});
+  cmd.insert(cmd.end(), {"-x", "OMP_NUM_THREADS=" + threads});
+  char self[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", self, sizeof(self) - 1);
+  cmd.push_back(n > 0 ? std::string(self, static_cast<size_t>(n)) : std::string("affctx"));
+  cmd.insert(cmd.end(), {"train", "--config", args.config});
+  if (!args.out.empty()) cmd.insert(cmd.end(), {"--out", args.out});
+  if (args.resume) cmd.push_back("--resume");
+  if (args.stop_after > 0) cmd.insert(cmd.end(), {"--stop-after", std::to_string(args.stop_after)});
+  for (const std::string& s : args.set) cmd.insert(cmd.end(), {"--set", s});
+  return cmd;
+}
+
+[[noreturn]] void exec_mpirun(const TrainArgs& args) {
+  const std::vector<std::string> cmd = mpirun_command(args);
+  std::cout << "affctx train: starting " << args.ranks << " ranks:";
+  for (const std::string& part : cmd) std::cout << " " << part;
+  std::cout << std::endl;
+  std::vector<char*> argv;
+  for (const std::string& part : cmd) argv.push_back(const_cast<char*>(part.c_str()));
+  argv.push_back(nullptr);
+  ::execvp("mpirun", argv.data());
+  throw std::runtime_error("train --ranks " + std::to_string(args.ranks) + ": cannot start mpirun (" +
+                           std::strerror(errno) + "): install Open MPI (apt-get install openmpi-bin, or "
+                           "scripts/install_deps.sh), or start it yourself: mpirun -np N affctx train ...");
+}
+
+void train_here(const TrainArgs& args) {
+  train::DistributedSession session;
+  const train::Communicator& world = train::Communicator::world();
+  if (args.ranks > 1 && args.ranks != world.size())
+    throw std::runtime_error("train --ranks " + std::to_string(args.ranks) + ": this job has " +
+                             std::to_string(world.size()) + " ranks (leave --ranks out under mpirun)");
+  try {
+    std::vector<std::string> overrides = args.set;
+    if (!args.out.empty()) overrides.push_back("output_dir=" + args.out);
+    const train::Experiment experiment = train::load_experiment(args.config, overrides);
+    if (world.is_root())
+      std::cout << "affctx train: " << experiment.name << " -> " << experiment.output_dir.string()
+                << (world.size() > 1 ? " on " + std::to_string(world.size()) + " ranks" : std::string()) << "\n";
+    train::TrainOptions options;
+    options.resume = args.resume;
+    options.stop_after = args.stop_after;
+    const train::TrainResult r = train::run_training(experiment, options);
+    if (!world.is_root()) return;
+    std::cout << "iterations " << r.iterations << "/" << r.total_iterations << " in " << r.seconds << " s ("
+              << r.images_per_second << " images/s over " << r.ranks << " rank(s), effective batch "
+              << r.effective_batch << "), peak memory " << r.peak_rss_bytes / (1 << 20) << " MiB";
+    if (r.ranks > 1) std::cout << ", allreduce " << r.allreduce_seconds << " s";
+    std::cout << "\nloss curve: " << (experiment.output_dir / "loss.png").string() << "\n";
+  } catch (const train::RanksAgreedError&) {
+    throw;  // every rank stops with it; MPI ends normally
+  } catch (const std::exception& e) {
+    if (world.size() == 1) throw;
+    // Only this rank saw it: the others wait in a collective, so the whole job is ended from here.
+    std::cerr << "affctx: error on rank " << world.rank() << " of " << world.size() << ": " << e.what()
+              << "; stopping every rank" << std::endl;
+    world.abort(1);
+  }
+}
 
 Registration train_command("train", "Train an AffContext variant from a YAML config (checkpoints, resume, curves)",
                            [](CLI::App& sub) {
@@ -25,18 +105,13 @@ Registration train_command("train", "Train an AffContext variant from a YAML con
   sub.add_flag("--resume", args->resume, "continue from the newest readable checkpoint in the output directory");
   sub.add_option("--set", args->set, "override a config key, e.g. --set solver.lr=0.0005 (repeatable)");
   sub.add_option("--stop-after", args->stop_after, "stop with a checkpoint after N iterations of this invocation");
+  sub.add_option("--ranks", args->ranks,
+                 "data-parallel ranks on this machine: starts mpirun -np N (one thread each unless OMP_NUM_THREADS "
+                 "says otherwise); the effective batch is N x solver.ims_per_batch (README: Training on every core)")
+      ->check(CLI::Range(1, 4096));
   sub.callback([args] {
-    std::vector<std::string> overrides = args->set;
-    if (!args->out.empty()) overrides.push_back("output_dir=" + args->out);
-    const train::Experiment experiment = train::load_experiment(args->config, overrides);
-    std::cout << "affctx train: " << experiment.name << " -> " << experiment.output_dir.string() << "\n";
-    train::TrainOptions options;
-    options.resume = args->resume;
-    options.stop_after = args->stop_after;
-    const train::TrainResult r = train::run_training(experiment, options);
-    std::cout << "iterations " << r.iterations << "/" << r.total_iterations << " in " << r.seconds << " s ("
-              << r.images_per_second << " images/s), peak memory " << r.peak_rss_bytes / (1 << 20) << " MiB\n";
-    std::cout << "loss curve: " << (experiment.output_dir / "loss.png").string() << "\n";
+    if (args->ranks > 1 && !train::launched_by_mpi()) exec_mpirun(*args);
+    train_here(*args);
   });
 });
 

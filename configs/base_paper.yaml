@@ -87,7 +87,14 @@ solver:
   momentum: 0.9
   weight_decay: 0.0005
   epochs: 5
-  iterations: 0                 # > 0: train this many iterations instead of `epochs`
+  iterations: 0                 # > 0: train this many iterations (of base_batch images) instead of `epochs`
+  # Data parallelism (README: Training on every core): each iteration takes ims_per_batch images on every rank,
+  # an effective batch of ranks x ims_per_batch; lr is the rate for base_batch images and lr_scaling: linear
+  # multiplies it by effective batch / base_batch (Goyal et al. 2017; none: keep lr). iterations and
+  # warmup_iterations count iterations of base_batch images, so the config means the same training at any rank count.
+  ims_per_batch: 1              # the paper: one image per iteration
+  base_batch: 1
+  lr_scaling: linear
   lr_step_epochs: 2             # divide the learning rate by 10 every 2 epochs
   lr_gamma: 0.1
   warmup_iterations: 0

@@ -14,14 +14,33 @@ UmdDataset::UmdDataset(DatasetOptions options) : options_(std::move(options)) {
   FrameIndex index = index_frames(root_, options_.skip_bad);
   bad_frames_ = index.incomplete;
   for (size_t i : select_split(root_, index, options_.split, options_.side)) frames_.push_back(index.frames[i]);
-  if (!options_.cache_dir.empty()) {
-    try {
-      cache_ = std::make_unique<SampleCache>(options_.cache_dir, cache_key());
-    } catch (const CacheBusyError& e) {
-      // Slower but correct: decode every frame.
-      std::cerr << "affctx: warning: " << e.what() << "; going on without the cache\n";
+}
+
+std::string UmdDataset::open_cache() const {
+  if (options_.cache_dir.empty()) return {};
+  std::call_once(cache_once_, [this] {
+    std::vector<CacheEntry> needed;
+    const bool zoomed = options_.side == Side::kTrain && options_.object_zoom > 1.f;
+    for (size_t i = 0; i < frames_.size(); ++i) {
+      const FrameRecord& record = frames_[i];
+      const FramePaths paths = frame_paths(root_, record.tool, record.frame);
+      const std::string stamp = source_stamp({paths.rgb, paths.depth, paths.label, paths.label_rank});
+      for (bool zoom : {false, true}) {
+        if (zoom && !zoomed) continue;
+        needed.push_back({zoom ? zoomed_id(record.id) : record.id, stamp, [this, i, zoom]() -> std::optional<UmdSample> {
+          try {
+            return preprocess_frame(i, zoom);
+          } catch (const BadFrameError&) {
+            return std::nullopt;  // get() reports it, as without a cache
+          }
+        }});
+      }
     }
-  }
+    CacheOptions options;
+    options.deflate_level = options_.cache_deflate;
+    cache_ = std::make_unique<SampleCache>(options_.cache_dir, cache_key(), needed, options);
+  });
+  return cache_->path();
 }
 
 UmdDataset::~UmdDataset() = default;
@@ -92,14 +111,14 @@ UmdSample UmdDataset::get(size_t i, bool flip, bool zoom) const {
     throw std::invalid_argument("UmdDataset::get: a zoomed sample needs object_zoom > 1");
   const FrameRecord& record = frames_.at(i);
   UmdSample sample;
-  if (cache_) {
+  if (!options_.cache_dir.empty()) {
+    open_cache();
     const FramePaths paths = frame_paths(root_, record.tool, record.frame);
     const std::string stamp = source_stamp({paths.rgb, paths.depth, paths.label, paths.label_rank});
     if (auto cached = cache_->load(zoom ? zoomed_id(record.id) : record.id, stamp)) {
       sample = std::move(*cached);
-    } else {
+    } else {  // not in the cache (changed since the fill, a bad frame, a zoom the fill did not make): made here
       sample = preprocess_frame(i, zoom);
-      cache_->store(sample, stamp);
     }
   } else {
     sample = preprocess_frame(i, zoom);

@@ -28,7 +28,11 @@ struct DatasetOptions {
   bool skip_bad = false;   // a bad frame is a warning and skipped (counted in bad_frame_summary()), not an error
   int expected_width = kUmdWidth;    // every file of a frame must have this size
   int expected_height = kUmdHeight;
-  std::string cache_dir;   // empty: no cache (also when the cache file is held by another process: a warning)
+  // Empty: no cache. Otherwise the HDF5 sample cache (datasets/cache.h) in this folder, shared by every process
+  // that trains or evaluates with the same preprocessing: filled (once, one process at a time) at the first get()
+  // or open_cache(), then read-only.
+  std::string cache_dir;
+  int cache_deflate = 4;   // the cache's compression (HDF5 shuffle + deflate level 1-9; 0 none) for what a fill writes
 };
 
 class SampleCache;
@@ -65,6 +69,10 @@ class UmdDataset {
 
   // The text the cache is keyed by: everything that changes a preprocessed sample.
   std::string cache_key() const;
+  // Opens the cache (options().cache_dir), filling it first with every sample of this side it lacks (the zoomed
+  // ones too on the training side with object_zoom); get() does it on first use. Returns the cache file's path
+  // (empty without a cache). Throws std::runtime_error naming the file when the cache cannot be made.
+  std::string open_cache() const;
 
  private:
   UmdSample preprocess_frame(size_t i, bool zoom) const;
@@ -73,7 +81,8 @@ class UmdDataset {
   DatasetOptions options_;
   std::string root_;
   std::vector<FrameRecord> frames_;
-  std::unique_ptr<SampleCache> cache_;
+  mutable std::once_flag cache_once_;
+  mutable std::unique_ptr<SampleCache> cache_;
   mutable std::mutex bad_mutex_;
   mutable std::vector<std::string> bad_frames_;
 };

@@ -11,10 +11,11 @@ for arg in "$@"; do
 done
 
 # libprotobuf-dev and protobuf-compiler: reading Caffe .caffemodel weights (train/proto/caffe_weights.proto).
+# libopenmpi-dev and openmpi-bin: data-parallel training over MPI (train/distributed.h, mpirun).
 packages=(g++ make cmake pkg-config git ca-certificates
           libeigen3-dev libopencv-dev libhdf5-dev libmatio-dev libceres-dev libsuitesparse-dev
           libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
-          libprotobuf-dev protobuf-compiler ${extra[@]+"${extra[@]}"})
+          libprotobuf-dev protobuf-compiler libopenmpi-dev openmpi-bin ${extra[@]+"${extra[@]}"})
 
 missing=()
 for p in "${packages[@]}"; do

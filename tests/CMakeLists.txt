@@ -28,6 +28,16 @@ if(TARGET test_eval)  # the command tests run the built `affctx wfb` and `affctx
   add_dependencies(test_eval affctx)
 endif()
 affctx_test(arm affctx_arm affctx_eval)
+
+# Data-parallel training: one program run as a whole under mpirun on two ranks (its own main starts MPI).
+add_executable(test_distributed ${CMAKE_CURRENT_SOURCE_DIR}/distributed/test_distributed.cpp)
+target_link_libraries(test_distributed PRIVATE affctx_train affctx_datasets GTest::gtest)
+target_compile_definitions(test_distributed PRIVATE AFFCTX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_test(NAME distributed.two_ranks
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe $<TARGET_FILE:test_distributed>)
+# Open MPI refuses root without these (CI runs as root); --oversubscribe: a loaded or one-core machine still runs it.
+set_tests_properties(distributed.two_ranks PROPERTIES TIMEOUT 600 PROCESSORS 2
+                     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
 if(TARGET test_arm)  # the command tests run the built `affctx act`
   add_dependencies(test_arm affctx)
 endif()
@@ -40,5 +50,6 @@ if(AFFCTX_BUILD_BENCHMARKS)
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE affctx_eval affctx_train affctx_layers affctx_arm benchmark::benchmark)
+    target_compile_definitions(${name} PRIVATE AFFCTX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   endforeach()
 endif()

@@ -94,6 +94,7 @@ datasets::DatasetOptions read_data(Config& c, const std::filesystem::path& confi
   d.object_zoom = static_cast<float>(c.get<double>("data.object_zoom", 0.0, 0.0, 8.0));
   d.skip_bad = c.get<bool>("data.skip_bad", false);
   d.cache_dir = c.get<std::string>("data.cache_dir", "");
+  d.cache_deflate = c.get<int>("data.cache_deflate", d.cache_deflate, 0, 9);
   (void)config_path;
   return d;
 }
@@ -133,6 +134,9 @@ Experiment read_experiment(Config& c, const std::filesystem::path& config_path) 
   s.warmup_iterations = c.get<int64_t>("solver.warmup_iterations", s.warmup_iterations, 0, 100000000);
   s.clip_grad_norm = c.get<double>("solver.clip_grad_norm", s.clip_grad_norm, 0.0, kHuge);
   s.bias_lr_mult = c.get<double>("solver.bias_lr_mult", s.bias_lr_mult, 0.0, 100.0);
+  s.ims_per_batch = c.get<int>("solver.ims_per_batch", s.ims_per_batch, 1, 1024);
+  s.base_batch = c.get<int>("solver.base_batch", s.base_batch, 1, 1 << 20);
+  s.lr_scaling = c.get<std::string>("solver.lr_scaling", s.lr_scaling, {"linear", "sqrt", "none"});
   for (const char* map : {"solver.lr_mult", "solver.decay_mult"}) {
     std::vector<NameRule>& rules = std::string(map) == "solver.lr_mult" ? s.lr_mult : s.decay_mult;
     for (const std::string& pattern : c.subkeys(map)) {

@@ -33,6 +33,14 @@ struct SolverSpec {
   // > 0: keep an exponential moving average of the weights (train/weight_average.h); weights.h5 then holds the
   // average and weights_last.h5 the last iterate. 0 (the default, and the paper): weights.h5 is the last iterate.
   double ema_decay = 0;
+  // Data parallelism (train/trainer.h): each iteration takes ims_per_batch images on every rank (gradients
+  // accumulated over them), an effective batch of ranks x ims_per_batch. solver.lr is the rate for base_batch images
+  // (1, the paper's batch); lr_scaling "linear" multiplies it by effective batch / base_batch (Goyal et al. 2017),
+  // "sqrt" by its square root (Krizhevsky 2014), "none" keeps it. solver.iterations and warmup_iterations count iterations of base_batch images, so a config
+  // means the same training (images seen, rate per image) on any number of ranks.
+  int ims_per_batch = 1;
+  int base_batch = 1;
+  std::string lr_scaling = "linear";
 };
 
 struct EvalSpec {

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "autograd/ops.h"
 #include "datasets/prefetch.h"
 #include "layers/affcontext.h"
 #include "datasets/atomic_file.h"
@@ -38,6 +39,23 @@ GroundTruth ground_truth_of(const datasets::UmdSample& s) {
 
 std::string iteration_text(int64_t i) { return std::to_string(i); }
 
+// The seed of the Rng of the image at `position` of a run seeded `seed` (splitmix64 of the pair): each image's
+// randomness is its own, whichever rank and whichever iteration of a batch takes it.
+uint64_t image_seed(uint64_t seed, int64_t position) {
+  uint64_t z = seed * 0x9E3779B97F4A7C15ull + static_cast<uint64_t>(position) + 0x632BE59BD9B4E019ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// A stream that drops what it is given: ranks other than 0 print nothing.
+struct NullStream : std::ostream {
+  struct Buffer : std::streambuf {
+    int overflow(int c) override { return c; }
+  } buffer;
+  NullStream() : std::ostream(&buffer) {}
+};
+
 std::ostream& options_log(const TrainOptions& options) { return options.log ? *options.log : std::cout; }
 
 }  // namespace
@@ -46,15 +64,15 @@ struct Trainer::State {
   State(const Experiment& experiment, const TrainOptions& train_options)
       : ex(experiment),
         options(train_options),
-        log(train_options.log ? *train_options.log : std::cout),
+        comm(train_options.comm ? *train_options.comm : Communicator::world()),
+        log(comm.is_root() ? (train_options.log ? *train_options.log : std::cout) : quiet),
         data(train_data_options(experiment)),
         init_rng(experiment.seed),
         model(experiment.model, init_rng),
         params(model.named_parameters()),
         rules(parameter_rules(experiment.solver, params)),
         checkpoints(experiment.output_dir, experiment.keep_last),
-        sgd(params, sgd_options(experiment.solver), rules),
-        train_rng(experiment.seed + 1) {}
+        sgd(params, sgd_options(experiment.solver), rules) {}
 
   static datasets::DatasetOptions train_data_options(const Experiment& ex) {
     datasets::DatasetOptions o = ex.data;
@@ -69,8 +87,35 @@ struct Trainer::State {
     return o;
   }
 
+  // The position after an iteration that starts at `p`: B images on, or the next epoch's start when the rest of
+  // this epoch holds fewer than B.
+  int64_t advance(int64_t p) const {
+    p += batch;
+    if (p % per_epoch_images + batch > per_epoch_images) p = (p / per_epoch_images + 1) * per_epoch_images;
+    return p;
+  }
+  int64_t steps_from(int64_t p) const {
+    int64_t n = 0;
+    for (; p < total_images; p = advance(p)) ++n;
+    return n;
+  }
+  double lr_at(int64_t p) const { return schedule->lr_at(p / ex.solver.base_batch) * lr_scale; }
+  std::string where_checkpoints() const { return "; the last good checkpoint is in " + checkpoints.folder().string(); }
+  // Every rank must hold the same parameters (after the broadcast, a resume, and at each checkpoint).
+  void check_replicas(const std::string& when) const {
+    if (comm.size() == 1) return;
+    const int64_t digest = static_cast<int64_t>(parameter_digest(params));
+    int64_t extremes[2] = {digest, ~digest};  // max of both: the largest and (inverted) the smallest digest
+    comm.allreduce_max(extremes, 2);
+    if (extremes[0] != ~extremes[1])
+      throw RanksAgreedError("train: the parameters differ between the ranks " + when +
+                               " (the replicas must stay bit-identical)" + where_checkpoints());
+  }
+
   const Experiment& ex;
   const TrainOptions& options;
+  const Communicator& comm;
+  NullStream quiet;
   std::ostream& log;
   datasets::UmdDataset data;
   Rng init_rng;
@@ -79,19 +124,27 @@ struct Trainer::State {
   std::vector<ParamGroupRule> rules;
   CheckpointDir checkpoints;
   Sgd sgd;
-  Rng train_rng;
+  std::optional<GradientAverager> averager;
   std::optional<StepSchedule> schedule;
   std::optional<WeightAverage> average;
   std::vector<std::string> terms;  // the model's loss terms, then "total"
   std::optional<LossLog> loss_log;
   std::optional<Progress> progress;
-  int64_t per_epoch = 0, total = 0, iteration = 0, done_here = 0;
+  int64_t ims = 1, batch = 1;      // images per rank and over all ranks, per iteration
+  double lr_scale = 1;
+  int64_t per_epoch_images = 0, total_images = 0;
+  int64_t position = 0, iteration = 0, done_here = 0, images_here = 0, first_step = 0;
+  bool stop_anywhere = false;
+  double allreduce_seconds = 0;
   std::chrono::steady_clock::time_point t0;
 };
 
 Trainer::Trainer(const Experiment& ex, const TrainOptions& options) {
-  std::filesystem::create_directories(ex.output_dir);
-  write_file_atomically(ex.output_dir / "config.yaml", ex.resolved_yaml);
+  const Communicator& comm = options.comm ? *options.comm : Communicator::world();
+  if (comm.is_root()) {
+    std::filesystem::create_directories(ex.output_dir);
+    write_file_atomically(ex.output_dir / "config.yaml", ex.resolved_yaml);
+  }
   s_ = std::make_unique<State>(ex, options);
   State& s = *s_;
   if (s.data.size() == 0)
@@ -100,21 +153,44 @@ Trainer::Trainer(const Experiment& ex, const TrainOptions& options) {
   if (ex.model.class_aware() && (split == "category" || split == "novel"))
     s.log << "warning: model.detector: classes on the " << split << " split: the test side's categories are never "
           << "trained, so its detections cannot have the right class (AffNet's configs use data.split: instance)\n";
-  s.per_epoch = static_cast<int64_t>(datasets::epoch_order(s.data, nullptr).size());
-  s.total = ex.solver.iterations > 0 ? ex.solver.iterations : s.per_epoch * ex.solver.epochs;
+  // The sample cache filled (by one process; the other ranks wait) before the first iteration, not inside it.
+  s.data.open_cache();
+  s.ims = ex.solver.ims_per_batch;
+  s.batch = s.ims * comm.size();
+  s.per_epoch_images = static_cast<int64_t>(datasets::epoch_order(s.data, nullptr).size());
+  if (s.per_epoch_images < s.batch)
+    throw std::runtime_error("train: an epoch holds " + std::to_string(s.per_epoch_images) + " images, fewer than "
+                             "the effective batch of " + std::to_string(s.batch) + " (" + std::to_string(comm.size()) +
+                             " ranks x solver.ims_per_batch " + std::to_string(s.ims) + ")");
+  s.total_images = ex.solver.iterations > 0 ? ex.solver.iterations * ex.solver.base_batch
+                                            : s.per_epoch_images * ex.solver.epochs;
+  const double batch_ratio = static_cast<double>(s.batch) / ex.solver.base_batch;
+  s.lr_scale = ex.solver.lr_scaling == "linear" ? batch_ratio
+               : ex.solver.lr_scaling == "sqrt" ? std::sqrt(batch_ratio)
+                                                : 1.0;
   s.model.train(true);
   // The rules before anything else (the constructor's parameter_rules stops the run on a rule that matches no
   // parameter, naming its line); then what they decide.
   s.log << describe_parameter_rules(ex.solver, s.params);
   s.sgd.disable_frozen_gradients();
+  std::vector<NamedParameter> trainable;
+  for (const NamedParameter& p : s.params)
+    if (p.second.requires_grad()) trainable.push_back(p);
+  s.averager.emplace(std::move(trainable));
   StepScheduleOptions schedule;
   schedule.base_lr = ex.solver.lr;
   schedule.gamma = ex.solver.lr_gamma;
-  schedule.step_iters = static_cast<int64_t>(std::llround(ex.solver.lr_step_epochs * s.per_epoch));
+  schedule.step_iters = static_cast<int64_t>(
+      std::llround(ex.solver.lr_step_epochs * s.per_epoch_images / static_cast<double>(ex.solver.base_batch)));
   schedule.warmup_iters = ex.solver.warmup_iterations;
   s.schedule.emplace(schedule);
   s.terms = s.model.loss_term_names();
   s.terms.push_back("total");
+  if (s.batch != ex.solver.base_batch || comm.size() > 1)
+    s.log << "data parallel: " << comm.size() << " rank(s) x " << s.ims << " image(s) = effective batch " << s.batch
+          << "; learning rate " << ex.solver.lr * s.lr_scale << " (solver.lr " << ex.solver.lr << " for "
+          << ex.solver.base_batch << " image(s), lr_scaling " << ex.solver.lr_scaling << "); "
+          << s.averager->buckets() << " allreduce bucket(s)\n";
 }
 
 Trainer::~Trainer() = default;
@@ -127,6 +203,16 @@ void Trainer::start() {
     resume_from = s.checkpoints.load_latest(&s.log);
     if (!resume_from) s.log << "no checkpoint in " << s.checkpoints.folder().string() << ": starting from scratch\n";
   }
+  // Every rank must resume from the same checkpoint, or all start afresh.
+  if (s.comm.size() > 1) {
+    const int64_t found = resume_from ? resume_from->iteration : -1;
+    int64_t extremes[2] = {found, ~found};
+    s.comm.allreduce_max(extremes, 2);
+    if (extremes[0] != ~extremes[1])
+      throw RanksAgreedError("train: the ranks found different checkpoints in " + s.checkpoints.folder().string() +
+                               " (iterations " + std::to_string(~extremes[1]) + " and " + std::to_string(extremes[0]) +
+                               "): every rank must see the same output folder (a shared filesystem)");
+  }
   if (resume_from) {
     const Checkpoint& ck = *resume_from;
     copy_into_parameters(ck.tensors, s.params, ck.path.string());
@@ -137,15 +223,25 @@ void Trainer::start() {
       s.average.emplace(s.params, ex.solver.ema_decay);
       s.average->load(averaged, ck.path.string());
     }
-    s.train_rng.set_state(ck.metadata.at("train_rng"));
     s.iteration = ck.iteration;
-    s.log << "resuming from " << ck.path.string() << " (iteration " << s.iteration << ")\n";
+    // Checkpoints from before the position was kept were all of one image per iteration.
+    const auto position = ck.metadata.find("position");
+    s.position = position != ck.metadata.end() ? std::stoll(position->second) : ck.iteration;
+    const auto batch = ck.metadata.find("effective_batch");
+    const int64_t old_batch = batch != ck.metadata.end() ? std::stoll(batch->second) : 1;
+    s.log << "resuming from " << ck.path.string() << " (iteration " << s.iteration << ", image " << s.position
+          << " of the schedule)";
+    if (old_batch != s.batch)
+      s.log << "; its effective batch was " << old_batch << ", now " << s.batch << ": the rest of the epoch is "
+            << "re-sharded over " << s.comm.size() << " rank(s)";
+    s.log << "\n";
+    s.check_replicas("after the resume");
   } else {
     // ImageNet weights go in when a training starts, never at a resume (the checkpoint holds what they became).
     std::set<std::string> from_pretrained;
     if (!ex.pretrained.empty()) {
       const ImportReport report = import_pretrained(ex.pretrained, ex.model, s.params);
-      write_file_atomically(ex.output_dir / "import_report.txt", report.text());
+      if (s.comm.is_root()) write_file_atomically(ex.output_dir / "import_report.txt", report.text());
       s.log << report.summary() << " (report: " << (ex.output_dir / "import_report.txt").string() << ")\n";
       const std::vector<std::string> filled = report.filled_names();
       from_pretrained.insert(filled.begin(), filled.end());
@@ -161,69 +257,143 @@ void Trainer::start() {
                                                     "lr_mult 1 for them\n")
                                       : "; " + ex.pretrained.string() + " has no tensor for them\n");
     }
+    // Rank 0's initial weights on every rank (they are equal already, from the shared seed; this makes it so).
+    broadcast_parameters(s.comm, s.params);
     // The weight average starts from the weights the run starts from (imported ones included).
     if (ex.solver.ema_decay > 0) s.average.emplace(s.params, ex.solver.ema_decay);
   }
-  // The log's columns: the model's loss terms, the total, and the global gradient norm before clipping (the first
-  // thing to look at when a run diverges).
-  std::vector<std::string> columns = s.terms;
-  columns.push_back("grad_norm");
-  s.loss_log.emplace(ex.output_dir / "loss.csv", columns,
-                     s.options.resume ? std::optional<int64_t>(s.iteration) : std::nullopt);
+  s.first_step = s.iteration;
+  if (s.comm.is_root()) {
+    // The log's columns: the model's loss terms, the total, and the global gradient norm before clipping (the first
+    // thing to look at when a run diverges).
+    std::vector<std::string> columns = s.terms;
+    columns.push_back("grad_norm");
+    s.loss_log.emplace(ex.output_dir / "loss.csv", columns,
+                       s.options.resume ? std::optional<int64_t>(s.iteration) : std::nullopt);
+  }
   ProgressOptions progress;
-  progress.total_iterations = s.total;
-  progress.iterations_per_epoch = s.per_epoch;
+  progress.total_iterations = total();
+  progress.iterations_per_epoch = per_epoch();
+  progress.images_per_iteration = s.batch;
   progress.log_every = ex.log_interval;
+  // mpirun gives each rank a pseudo-terminal whatever its own output is: lines, not a bar, under MPI.
+  if (launched_by_mpi()) progress.style = ProgressStyle::Plain;
   s.progress.emplace(s.log, progress);
   s.t0 = std::chrono::steady_clock::now();
 }
 
-void Trainer::step(datasets::UmdSample sample) {
+bool Trainer::step(Batch batch) {
   State& s = *s_;
   const Experiment& ex = s.ex;
+  const Communicator& comm = s.comm;
   const auto ti = std::chrono::steady_clock::now();
-  if (ex.scale_jitter_min != 1.f || ex.scale_jitter_max != 1.f) {
-    // Log-uniform, so zooming in and out by the same ratio are equally likely; drawn from train_rng, whose state
-    // the checkpoints keep, so a resumed run zooms as the uninterrupted one does.
-    const double factor = std::exp(s.train_rng.uniform(std::log(ex.scale_jitter_min), std::log(ex.scale_jitter_max)));
-    sample = datasets::zoom_sample(sample, static_cast<float>(factor));
+  const int64_t iteration = s.iteration + 1;
+  std::string failure = batch.error;
+  const bool short_batch = failure.empty() && static_cast<int64_t>(batch.images.size()) < s.ims;
+  std::vector<double> sums(s.terms.size(), 0.0);
+  if (failure.empty() && !short_batch) {
+    try {
+      if (s.options.before_step) s.options.before_step(iteration, batch.images);
+      // Each image's loss is scaled by 1 / (images over all ranks): the ranks' summed gradients are the mean.
+      const double loss_scale = 1.0 / static_cast<double>(s.batch);
+      for (int64_t i = 0; i < s.ims && failure.empty(); ++i) {
+        datasets::UmdSample sample = std::move(batch.images[static_cast<size_t>(i)]);
+        Rng rng(image_seed(ex.seed, s.position + comm.rank() * s.ims + i));
+        if (ex.scale_jitter_min != 1.f || ex.scale_jitter_max != 1.f) {
+          // Log-uniform, so zooming in and out by the same ratio are equally likely.
+          const double factor = std::exp(rng.uniform(std::log(ex.scale_jitter_min), std::log(ex.scale_jitter_max)));
+          sample = datasets::zoom_sample(sample, static_cast<float>(factor));
+        }
+        const Tensor image = sample.image.reshape({1, 3, sample.image.size(1), sample.image.size(2)});
+        const LossTerms losses = s.model.forward_train(image, sample.scale, ground_truth_of(sample), rng);
+        for (size_t t = 0; t < s.terms.size(); ++t) {
+          const std::string& term = s.terms[t];
+          const double v = term == "total" ? losses.total.item() : losses.value(term);
+          if (!std::isfinite(v)) {
+            failure = "train: loss term '" + term + "' is " + (std::isnan(v) ? "NaN" : "infinite") + " at iteration " +
+                      iteration_text(iteration) + " (image " + sample.id + ")" + s.where_checkpoints();
+            break;
+          }
+          sums[t] += v;
+        }
+        if (!failure.empty()) break;
+        (loss_scale == 1.0 ? losses.total : mul_scalar(losses.total, loss_scale)).backward();
+      }
+      // On one process the optimiser finds a non-finite gradient; over ranks the sum would hide whose it was.
+      if (failure.empty() && comm.size() > 1) {
+        const std::string bad = s.averager->first_non_finite();
+        if (!bad.empty())
+          failure = "train: the gradient of '" + bad + "' is not finite (NaN or inf) at iteration " +
+                    iteration_text(iteration) + s.where_checkpoints();
+      }
+    } catch (const std::exception& e) {
+      failure = std::string(e.what()) + " (iteration " + iteration_text(iteration) + ")" + s.where_checkpoints();
+    }
   }
-  const Tensor image = sample.image.reshape({1, 3, sample.image.size(1), sample.image.size(2)});
-  const LossTerms losses = s.model.forward_train(image, sample.scale, ground_truth_of(sample), s.train_rng);
-  std::vector<double> values;
-  std::vector<std::pair<std::string, double>> named;
-  for (const std::string& term : s.terms) {
-    const double v = term == "total" ? losses.total.item() : losses.value(term);
-    if (!std::isfinite(v))
-      throw std::runtime_error("train: loss term '" + term + "' is " + (std::isnan(v) ? "NaN" : "infinite") +
-                               " at iteration " + iteration_text(s.iteration + 1) + " (image " + sample.id +
-                               "); the last good checkpoint is in " + s.checkpoints.folder().string());
-    values.push_back(v);
-    named.emplace_back(term, v);
+  // The ranks agree: who failed (rank + 1, the highest), whether a batch ran short, whether a stop was asked for,
+  // and which parameters have gradients anywhere.
+  std::vector<int64_t> agreement = {failure.empty() ? 0 : comm.rank() + 1, short_batch ? 1 : 0,
+                                    train::stop_requested() ? 1 : 0};
+  const std::vector<int64_t> defined = s.averager->defined_flags();
+  agreement.insert(agreement.end(), defined.begin(), defined.end());
+  comm.allreduce_max(agreement.data(), agreement.size());
+  s.stop_anywhere = agreement[2] != 0;
+  if (agreement[0] != 0) {
+    s.sgd.zero_grad();
+    const int failed = static_cast<int>(agreement[0] - 1);
+    const std::string message = comm.broadcast(failure, failed);
+    throw RanksAgreedError(comm.size() > 1 ? "rank " + std::to_string(failed) + " of " +
+                                                   std::to_string(comm.size()) + ": " + message
+                                             : message);
   }
-  losses.total.backward();
-  const double lr = s.schedule->lr_at(s.iteration);
+  if (agreement[1] != 0) {  // some rank's share of the epoch ran out: the next epoch starts
+    s.sgd.zero_grad();
+    s.position = (s.position / s.per_epoch_images + 1) * s.per_epoch_images;
+    return false;
+  }
+  if (comm.size() > 1) {
+    s.averager->sum(comm, std::vector<int64_t>(agreement.begin() + 3, agreement.end()));
+    s.allreduce_seconds += s.averager->seconds_last();
+    comm.allreduce_sum(sums.data(), sums.size());
+  }
+  if (s.options.after_gradients) s.options.after_gradients(iteration, s.params);
+  const double lr = s.lr_at(s.position);
   SgdStepStats step_stats;
   try {
     step_stats = s.sgd.step(static_cast<float>(lr));
   } catch (const std::runtime_error& e) {
-    throw std::runtime_error("train: iteration " + iteration_text(s.iteration + 1) + ": " + e.what() +
-                             "; the last good checkpoint is in " + s.checkpoints.folder().string());
+    // The averaged gradients are the same on every rank, so every rank refuses the step alike.
+    throw RanksAgreedError("train: iteration " + iteration_text(iteration) + ": " + e.what() + s.where_checkpoints());
   }
   s.sgd.zero_grad();
-  if (s.average) s.average->update(s.iteration + 1);
-  ++s.iteration;
+  if (s.average) s.average->update(iteration);
+  s.iteration = iteration;
   ++s.done_here;
+  s.images_here += s.batch;
+  s.position = s.advance(s.position);
+  // The logged losses: means over the images of the iteration, all ranks'.
+  std::vector<double> values;
+  std::vector<std::pair<std::string, double>> named;
+  for (size_t t = 0; t < s.terms.size(); ++t) {
+    values.push_back(sums[t] / static_cast<double>(s.batch));
+    named.emplace_back(s.terms[t], values.back());
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ti).count();
   values.push_back(step_stats.grad_norm);
-  s.loss_log->append(s.iteration, values, lr, seconds);
+  if (s.loss_log) s.loss_log->append(s.iteration, values, lr, seconds);
   s.progress->update(s.iteration, named, lr, seconds);
+  return true;
 }
 
 void Trainer::checkpoint() {
   State& s = *s_;
-  std::map<std::string, std::string> meta{{"train_rng", s.train_rng.state()}, {"config", s.ex.resolved_yaml},
-                                          {"total_iterations", std::to_string(s.total)}};
+  s.check_replicas("at iteration " + std::to_string(s.iteration));
+  if (!s.comm.is_root()) return;
+  std::map<std::string, std::string> meta{{"position", std::to_string(s.position)},
+                                          {"effective_batch", std::to_string(s.batch)},
+                                          {"ranks", std::to_string(s.comm.size())},
+                                          {"config", s.ex.resolved_yaml},
+                                          {"total_iterations", std::to_string(total())}};
   NamedTensors optimizer_state = s.sgd.state();
   if (s.average) s.average->append_to(&optimizer_state);
   const std::filesystem::path path = s.checkpoints.save(s.iteration, parameter_tensors(s.params), optimizer_state, meta);
@@ -240,18 +410,23 @@ TrainResult Trainer::finish() {
   const Experiment& ex = s.ex;
   s.progress->finish();
   TrainResult result;
-  result.total_iterations = s.total;
+  result.total_iterations = total();
   result.iterations = s.iteration;
-  result.finished = s.iteration >= s.total;
+  result.finished = done();
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s.t0).count();
-  result.images_per_second = result.seconds > 0 ? s.done_here / result.seconds : 0;
+  result.images = s.images_here;
+  result.images_per_second = result.seconds > 0 ? s.images_here / result.seconds : 0;
+  result.ranks = s.comm.size();
+  result.effective_batch = s.batch;
+  result.allreduce_seconds = s.allreduce_seconds;
   result.peak_rss_bytes = memory_usage().peak_rss_bytes;
   for (const std::string& term : s.terms) result.last_losses.emplace_back(term, s.progress->running_mean(term));
   if (result.finished) {
+    result.weights = ex.output_dir / "weights.h5";
+    if (!s.comm.is_root()) return result;
     WeightsFile weights;
     weights.tensors = parameter_tensors(s.params);
     weights.attributes = {{"config", ex.resolved_yaml}, {"iterations", std::to_string(s.iteration)}, {"weights", "last"}};
-    result.weights = ex.output_dir / "weights.h5";
     if (s.average) {
       save_weights(ex.output_dir / "weights_last.h5", weights);
       weights.tensors = s.average->tensors();
@@ -271,42 +446,60 @@ std::vector<datasets::SampleRef> Trainer::order_of_epoch(int64_t epoch) const {
   return datasets::epoch_order(s_->data, &rng);
 }
 
-void Trainer::skip_to_epoch(int64_t epoch) { s_->iteration = std::max(s_->iteration, epoch * s_->per_epoch); }
+std::vector<datasets::SampleRef> Trainer::shard() const {
+  const State& s = *s_;
+  const std::vector<datasets::SampleRef> order = order_of_epoch(epoch());
+  std::vector<datasets::SampleRef> mine;
+  for (int64_t q = s.position % s.per_epoch_images; q + s.batch <= s.per_epoch_images; q += s.batch)
+    for (int64_t i = 0; i < s.ims; ++i) mine.push_back(order[static_cast<size_t>(q + s.comm.rank() * s.ims + i)]);
+  return mine;
+}
 
+int64_t Trainer::epoch() const { return s_->position / s_->per_epoch_images; }
+int64_t Trainer::position() const { return s_->position; }
+bool Trainer::done() const { return s_->position >= s_->total_images; }
+bool Trainer::stop_requested() const { return s_->stop_anywhere; }
+int Trainer::images_per_step() const { return static_cast<int>(s_->ims); }
 int64_t Trainer::iteration() const { return s_->iteration; }
 int64_t Trainer::steps_this_run() const { return s_->done_here; }
-int64_t Trainer::total() const { return s_->total; }
-int64_t Trainer::per_epoch() const { return s_->per_epoch; }
+int64_t Trainer::total() const { return s_->iteration + s_->steps_from(s_->position); }
+int64_t Trainer::per_epoch() const { return s_->per_epoch_images / s_->batch; }
+const Communicator& Trainer::comm() const { return s_->comm; }
 
 TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
   Trainer trainer(ex, options);
   trainer.start();
   StopSignalScope signals;
+  // Every rank decides the same: the stop request is agreed in each step, stop_after counts the same iterations.
   const auto stopping = [&] {
-    return stop_requested() || (options.stop_after > 0 && trainer.steps_this_run() >= options.stop_after);
+    return trainer.stop_requested() || (options.stop_after > 0 && trainer.steps_this_run() >= options.stop_after);
   };
-  while (trainer.iteration() < trainer.total() && !stopping()) {
-    const int64_t epoch = trainer.iteration() / trainer.per_epoch();
-    datasets::Prefetcher prefetcher(trainer.data(), trainer.order_of_epoch(epoch), ex.prefetch,
-                                    static_cast<size_t>(trainer.iteration() % trainer.per_epoch()));
-    while (trainer.iteration() < trainer.total() && trainer.iteration() / trainer.per_epoch() == epoch) {
-      std::optional<datasets::UmdSample> sample = prefetcher.next();
-      if (!sample) {  // the epoch ran short (frames skipped as bad): the next epoch starts at its own iteration
-        trainer.skip_to_epoch(epoch + 1);
-        break;
+  while (!trainer.done() && !stopping()) {
+    const int64_t epoch = trainer.epoch();
+    datasets::Prefetcher prefetcher(trainer.data(), trainer.shard(), ex.prefetch);
+    while (!trainer.done() && trainer.epoch() == epoch) {
+      Trainer::Batch batch;
+      try {
+        for (int i = 0; i < trainer.images_per_step(); ++i) {
+          std::optional<datasets::UmdSample> sample = prefetcher.next();
+          if (!sample) break;  // this rank's share of the epoch ran short (frames skipped as bad)
+          batch.images.push_back(std::move(*sample));
+        }
+      } catch (const std::exception& e) {
+        batch.error = e.what();  // reported to every rank by the step
       }
-      trainer.step(std::move(*sample));
+      if (!trainer.step(std::move(batch))) break;  // the next epoch starts at its own position
       const int64_t it = trainer.iteration();
       const bool stop = stopping();
-      if (it % ex.checkpoint_interval == 0 || it == trainer.total() || stop) trainer.checkpoint();
+      if (it % ex.checkpoint_interval == 0 || trainer.done() || stop) trainer.checkpoint();
       if (options.after_iteration) options.after_iteration(it);
       if (stop) break;
     }
   }
   TrainResult result = trainer.finish();
-  if (stop_requested())
-    options_log(options) << "stopped by signal " << stop_signal() << " at iteration " << result.iterations
-                         << "; resume with --resume\n";
+  if (trainer.stop_requested() && trainer.comm().is_root())
+    options_log(options) << "stopped by signal " << (train::stop_requested() ? stop_signal() : 0) << " at iteration "
+                         << result.iterations << "; resume with --resume\n";
   return result;
 }
 

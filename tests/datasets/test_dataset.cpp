@@ -164,8 +164,14 @@ TEST_F(DatasetTest, CacheReturnsIdenticalSamplesAndNoticesChangedSettings) {
     const UmdSample flipped = first.get(1, true);
     EXPECT_EQ(flipped.box, flip_box(fresh.box, fresh.width()));
   }
-  for (const auto& entry : std::filesystem::directory_iterator(cache_dir.path())) cache_file = entry.path().string();
-  ASSERT_FALSE(cache_file.empty());
+  const auto cache_files = [&] {
+    std::vector<std::string> files;
+    for (const auto& entry : std::filesystem::directory_iterator(cache_dir.path()))
+      if (entry.path().extension() == ".h5") files.push_back(entry.path().string());
+    return files;
+  };
+  ASSERT_EQ(cache_files().size(), 1u);
+  cache_file = cache_files()[0];
   {
     const UmdDataset again(o);  // reopens the same file
     EXPECT_EQ(again.get(1).image.shape(), (Shape{3, 24, 32}));
@@ -173,7 +179,7 @@ TEST_F(DatasetTest, CacheReturnsIdenticalSamplesAndNoticesChangedSettings) {
   o.preprocess.shorter_side = 12;  // another setting, another file
   const UmdDataset other(o);
   EXPECT_EQ(other.get(1).image.shape(), (Shape{3, 12, 16}));
-  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(cache_dir.path()), {}), 2);
+  EXPECT_EQ(cache_files().size(), 2u);
 
   // A corrupt cache file is replaced, not trusted.
   o.preprocess.shorter_side = 24;

@@ -94,7 +94,7 @@ TEST(Trainer, ResumedRunGivesExactlyTheLossesOfAnUninterruptedOne) {
   const TrainResult b = train_quietly(pieces, second);
   EXPECT_EQ(b.iterations, 16);
   EXPECT_TRUE(contains(resumed_log.str(), "resuming from")) << resumed_log.str();
-  EXPECT_TRUE(contains(resumed_log.str(), "(iteration 7)")) << resumed_log.str();
+  EXPECT_TRUE(contains(resumed_log.str(), "(iteration 7, image 7 of the schedule)")) << resumed_log.str();
 
   TrainOptions third;
   third.resume = true;
@@ -198,7 +198,7 @@ TEST(Trainer, WritesTheResolvedConfigTheCurveAndTheFinalWeights) {
   EXPECT_EQ(last.iteration, 6);
   EXPECT_EQ(last.metadata.at("config"), ex.resolved_yaml);
   EXPECT_FALSE(last.optimizer.empty());
-  EXPECT_EQ(last.metadata.count("train_rng"), 1u);
+  EXPECT_EQ(last.metadata.at("position"), std::to_string(last.iteration));  // one image per iteration
   // The exported weights are those of the last checkpoint.
   expect_same_weights(r.weights, kept[1]);
   // Loss terms of the variant in the CSV, in order.

@@ -1,0 +1,108 @@
+// The ranks of a data-parallel training (train/trainer.h) and what they exchange, over MPI.
+//
+// A process started by mpirun (Open MPI sets OMPI_COMM_WORLD_SIZE; PMI and PMIx launchers set theirs) joins the
+// MPI world once a DistributedSession exists; any other process is a world of one in which every collective is
+// a no-op and MPI is never initialised, so one-process runs behave (and cost) exactly as before MPI.
+//
+// Everything here is collective: every rank of the communicator calls it, in the same order, with the same sizes.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "layers/module.h"
+
+namespace affctx::train {
+
+// An error that every rank of the job raised together (the ranks agreed on it): each may end normally. Any other
+// exception on one rank of several leaves the others waiting in a collective: that rank must abort the job.
+class RanksAgreedError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// True when this process was started by mpirun (or another MPI launcher) as one of several ranks.
+bool launched_by_mpi();
+
+// MPI for the lifetime of the object: MPI_Init_thread (funneled: only the thread that made the session calls MPI)
+// when launched_by_mpi(), MPI_Finalize at the end. Make one in main (or a command), before Communicator::world().
+class DistributedSession {
+ public:
+  DistributedSession();
+  ~DistributedSession();
+  DistributedSession(const DistributedSession&) = delete;
+  DistributedSession& operator=(const DistributedSession&) = delete;
+  bool active() const { return initialised_; }
+
+ private:
+  bool initialised_ = false;
+};
+
+class Communicator {
+ public:
+  // MPI_COMM_WORLD inside a DistributedSession of an MPI-launched process; otherwise the world of one. Throws
+  // std::logic_error when launched by MPI but no DistributedSession was made.
+  static const Communicator& world();
+  // This process alone (MPI_COMM_SELF, or the world of one): a reference run inside an MPI job.
+  static const Communicator& self();
+
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  bool is_root() const { return rank_ == 0; }
+
+  // In place, over all ranks: the element-wise sum (floats and doubles) or maximum (int64).
+  void allreduce_sum(float* data, size_t count) const;
+  void allreduce_sum(double* data, size_t count) const;
+  void allreduce_max(int64_t* data, size_t count) const;
+  // Root's bytes to every rank.
+  void broadcast(void* data, size_t bytes, int root) const;
+  std::string broadcast(const std::string& text, int root) const;
+  void barrier() const;
+  // Ends every rank of the job at once (after an error that only some ranks saw, where waiting would hang).
+  [[noreturn]] void abort(int exit_code) const;
+
+  struct Handle;  // the MPI communicator, hidden so that users of this header need no MPI headers
+
+ private:
+  Communicator() = default;
+  std::shared_ptr<const Handle> handle_;  // null: the world of one
+  int rank_ = 0, size_ = 1;
+};
+
+// Gradient averaging over ranks, PyTorch DDP's way: the gradients of the trainable parameters packed into buckets
+// of at most `bucket_bytes` in reverse parameter order (the order backward finishes them), each bucket one
+// MPI_Allreduce, the sums written back. The callers scale each rank's loss by 1 / (images over all ranks), so the
+// sum is the mean. A parameter whose gradient is undefined on every rank stays undefined (the optimiser skips it
+// as on one process); one defined on some ranks only gets zeros where it is missing.
+class GradientAverager {
+ public:
+  GradientAverager(std::vector<NamedParameter> trainable, size_t bucket_bytes = 25u << 20);
+  // Which parameters have a gradient here (1) or not (0), in parameter order: to be max-reduced with the step's
+  // other agreement before average().
+  std::vector<int64_t> defined_flags() const;
+  // The first parameter whose local gradient holds a NaN or infinity (empty when none): checked before the sum,
+  // so that the rank it came from can be named.
+  std::string first_non_finite() const;
+  // Sums the gradients over `comm`; `defined_anywhere` is defined_flags() max-reduced over the ranks.
+  void sum(const Communicator& comm, const std::vector<int64_t>& defined_anywhere);
+  size_t buckets() const { return buckets_.size(); }
+  double seconds_last() const { return seconds_last_; }  // wall time of the last sum (packing included)
+
+ private:
+  std::vector<NamedParameter> params_;
+  std::vector<std::vector<size_t>> buckets_;  // parameter indices, reverse order
+  std::vector<float> buffer_;
+  double seconds_last_ = 0;
+};
+
+// Broadcasts every tensor's values from `root` (rank 0's initial parameters, so that all replicas start equal).
+void broadcast_parameters(const Communicator& comm, const std::vector<NamedParameter>& params, int root = 0);
+
+// A 64-bit digest of the parameters' bytes: equal on all ranks while the replicas are bit-identical.
+uint64_t parameter_digest(const std::vector<NamedParameter>& params);
+
+}  // namespace affctx::train
