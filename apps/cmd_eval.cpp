@@ -14,6 +14,7 @@ struct EvalArgs {
   std::string run, weights, config, side, out;
   int limit = -1;
   int overlays = -1;
+  int workers = 0;
   bool legacy = false;
   std::vector<std::string> set;
 };
@@ -32,6 +33,7 @@ void run_eval(const EvalArgs& args) {
   options.overlays = args.overlays;
   options.legacy_umd_averaging = args.legacy;
   options.log = &std::cout;
+  options.workers = args.workers;
   eval::evaluate(predictor, options);
 }
 
@@ -46,6 +48,8 @@ Registration eval_command("eval", "Evaluate a trained run: weighted F-measures, 
   sub.add_option("--overlays", args->overlays, "number of qualitative overlays to write");
   sub.add_option("--out", args->out, "folder for eval/ (default: the run folder)");
   sub.add_option("--set", args->set, "override a config key (repeatable)");
+  sub.add_option("--workers", args->workers, "frames predicted at once, a thread each (default 0: one per core)")
+      ->check(CLI::Range(0, 256));
   sub.add_flag("--legacy-umd-averaging", args->legacy,
                "average as the widely copied MATLAB script does (stale scores of absent affordances)");
   sub.callback([args] { run_eval(*args); });

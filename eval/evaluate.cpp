@@ -1,9 +1,18 @@
 #include "eval/evaluate.h"
 
+#include <omp.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <functional>
+#include <map>
+#include <mutex>
 #include <ostream>
 #include <stdexcept>
+#include <thread>
 
 #include "datasets/preprocess.h"
 #include "datasets/provenance.h"
@@ -13,6 +22,81 @@
 #include "train/progress.h"
 
 namespace affctx::eval {
+namespace {
+
+struct PredictedFrame {
+  datasets::RawFrame raw;
+  train::Prediction prediction;
+};
+
+// Frames 0..count-1 made by `workers` threads (each with one OpenMP thread), handed out in order by take(), at
+// most 2 x workers ahead of the consumer. An error of a worker is rethrown by take() at its frame.
+class FramePipeline {
+ public:
+  FramePipeline(size_t count, size_t workers, std::function<PredictedFrame(size_t)> make)
+      : count_(count), window_(2 * std::max<size_t>(1, std::min(workers, count))), make_(std::move(make)) {
+    for (size_t w = 0; w < window_ / 2; ++w) threads_.emplace_back([this] { run(); });
+  }
+  ~FramePipeline() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    changed_.notify_all();
+    for (std::thread& t : threads_) t.join();
+  }
+  size_t workers() const { return threads_.size(); }
+
+  PredictedFrame take(size_t i) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return ready_.count(i) || errors_.count(i); });
+    taken_ = i + 1;
+    changed_.notify_all();
+    if (errors_.count(i)) std::rethrow_exception(errors_.at(i));
+    PredictedFrame frame = std::move(ready_.at(i));
+    ready_.erase(i);
+    return frame;
+  }
+
+ private:
+  void run() {
+    omp_set_num_threads(1);
+    while (true) {
+      size_t i;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        changed_.wait(lock, [&] { return stop_ || next_ >= count_ || next_ < taken_ + window_; });
+        if (stop_ || next_ >= count_) return;
+        i = next_++;
+      }
+      std::exception_ptr error;
+      PredictedFrame frame;
+      try {
+        frame = make_(i);
+      } catch (...) {
+        error = std::current_exception();
+      }
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (error)
+        errors_[i] = error;
+      else
+        ready_[i] = std::move(frame);
+      changed_.notify_all();
+    }
+  }
+
+  const size_t count_, window_;  // frames in all, and the most made ahead of take()
+  std::function<PredictedFrame(size_t)> make_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::map<size_t, PredictedFrame> ready_;
+  std::map<size_t, std::exception_ptr> errors_;
+  size_t next_ = 0, taken_ = 0;
+  bool stop_ = false;
+  std::vector<std::thread> threads_;  // last: started when everything above exists
+};
+
+}  // namespace
 
 nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptions& options) {
   if (options.out_dir.empty()) throw std::invalid_argument("evaluate: no output folder");
@@ -61,11 +145,24 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
   const bool ranked = ex.model.ranked();
   DetectionAccuracy detection_accuracy;
   double inference_seconds = 0;
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  FramePipeline pipeline(count, options.workers > 0 ? static_cast<size_t>(options.workers) : cores,
+                         [&](size_t i) {
+                           const datasets::FrameRecord& record = data.frame(i);
+                           const datasets::FramePaths paths =
+                               datasets::frame_paths(data.root(), record.tool, record.frame);
+                           PredictedFrame out;
+                           out.raw = datasets::read_raw_frame(paths, data_options.expected_width,
+                                                              data_options.expected_height);
+                           out.prediction = predictor.predict(out.raw.bgr, out.raw.depth, paths.rgb);
+                           return out;
+                         });
+  if (log && pipeline.workers() > 1) *log << "predicting " << pipeline.workers() << " frames at once\n";
   for (size_t i = 0; i < count; ++i) {
     const datasets::FrameRecord& record = data.frame(i);
-    const datasets::FramePaths paths = datasets::frame_paths(data.root(), record.tool, record.frame);
-    datasets::RawFrame raw = datasets::read_raw_frame(paths, data_options.expected_width, data_options.expected_height);
-    train::Prediction prediction = predictor.predict(raw.bgr, raw.depth, paths.rgb);
+    PredictedFrame frame = pipeline.take(i);
+    datasets::RawFrame& raw = frame.raw;
+    train::Prediction& prediction = frame.prediction;
     inference_seconds += prediction.seconds;
     if (class_aware) {
       // The frame's object: the tight box of its labelled pixels, as corners inclusive like the detections'.

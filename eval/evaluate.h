@@ -22,9 +22,13 @@ struct EvaluationOptions {
   int overlays = -1;              // qualitative overlays; < 0: the config's eval.overlays
   bool legacy_umd_averaging = false;
   std::ostream* log = nullptr;    // progress and the summary; nullptr: quiet
+  // Frames predicted at once, each on a thread of its own with one OpenMP thread (the network of one frame gains
+  // little from a second thread; two frames at once use both cores); 0: one per core. Scores do not depend on it.
+  int workers = 0;
 };
 
-// Returns the scores.json content. Throws std::runtime_error when the side has no frames, and the loader's errors
+// The frames are read and predicted by options.workers threads sharing the Predictor (its predict() is const and
+// keeps no state), scored in frame order on the calling thread. Returns the scores.json content. Throws std::runtime_error when the side has no frames, and the loader's errors
 // (naming the file) on a bad frame.
 nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptions& options);
 
