@@ -33,6 +33,28 @@ std::string set_arguments(const std::vector<std::string>& overrides, const std::
   return out;
 }
 
+// --ranks 2 starts mpirun: two ranks train one model (half the iterations of one image each, as the schedule is
+// counted in images), only rank 0 writes, and the run then resumes on one process with the rest of the schedule.
+TEST(TrainCommand, RanksStartsMpirunAndTheRunResumesOnOneProcess) {
+  TempDir dir;
+  const fs::path run = dir / "run";
+  const std::string sets = set_arguments(tiny_overrides(dir / "ignored", 3), {"output_dir", "solver.iterations"});
+  const std::string base = "train --config " + quoted(tiny_config_path()) + " --out " + quoted(run.string()) + sets +
+                           " --set solver.iterations=12";
+  const Outcome two = run_affctx(base + " --ranks 2 --stop-after 4");
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  EXPECT_TRUE(contains(two.output, "starting 2 ranks: mpirun -np 2")) << two.output;
+  EXPECT_TRUE(contains(two.output, "on 2 ranks")) << two.output;
+  EXPECT_TRUE(contains(two.output, "effective batch 2; learning rate 0.02")) << two.output;  // linear: 2 x 0.01
+  EXPECT_TRUE(contains(two.output, "iterations 4/6")) << two.output;
+  EXPECT_EQ(loss_rows(run / "loss.csv").size(), 4u);  // one writer
+  const Outcome one = run_affctx(base + " --resume");
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  EXPECT_TRUE(contains(one.output, "its effective batch was 2, now 1")) << one.output;
+  EXPECT_TRUE(contains(one.output, "iterations 8/8")) << one.output;  // 4 + the 4 images left, one each
+  EXPECT_TRUE(fs::exists(run / "weights.h5"));
+}
+
 TEST(TrainCommand, OutAndSetOverridesReachTheRunFolderAndResumeContinues) {
   TempDir dir;
   const fs::path run = dir / "run";
