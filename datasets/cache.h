@@ -33,7 +33,7 @@ struct CacheEntry {
 };
 
 struct CacheOptions {
-  int deflate_level = 4;  // 0: stored uncompressed (the shuffle filter goes with deflate)
+  int deflate_level = 1;  // 0: stored uncompressed (the shuffle filter goes with deflate)
   int fill_threads = 0;   // samples made at once in a fill; 0: one per core
   std::ostream* messages = nullptr;  // waiting, filling, rebuilding (nullptr: std::cerr)
 };

@@ -32,7 +32,7 @@ struct DatasetOptions {
   // that trains or evaluates with the same preprocessing: filled (once, one process at a time) at the first get()
   // or open_cache(), then read-only.
   std::string cache_dir;
-  int cache_deflate = 4;   // the cache's compression (HDF5 shuffle + deflate level 1-9; 0 none) for what a fill writes
+  int cache_deflate = 1;   // the cache's compression (HDF5 shuffle + deflate level 1-9; 0 none) for what a fill writes
 };
 
 class SampleCache;

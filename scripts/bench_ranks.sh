@@ -15,12 +15,14 @@ scratch="$(mktemp -d /tmp/affctx_bench_ranks.XXXXXX)"
 trap 'rm -rf "$scratch"' EXIT
 
 echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; load before: $(cut -d' ' -f1-3 /proc/loadavg)"
-common=(--config "$config" --set "solver.iterations=$images" --set checkpoint.interval=1000000000 --set log.interval=100000)
+common=(--config "$config" --set checkpoint.interval=100000000 --set log.interval=100000)
 rate() { sed -n 's/.* s (\([0-9.]*\) images\/s.*/\1/p' "$1" | tail -1; }
 seconds() { sed -n 's/^iterations .* in \([0-9.]*\) s .*/\1/p' "$1" | tail -1; }
 
 echo "filling the sample cache (once)"
-OMP_NUM_THREADS=1 "$bin" train "${common[@]}" --set solver.iterations=1 --out "$scratch/warm" > "$scratch/warm.log" 2>&1
+OMP_NUM_THREADS=1 "$bin" train "${common[@]}" --set solver.iterations=1 --out "$scratch/warm" > "$scratch/warm.log" 2>&1 \
+  || { cat "$scratch/warm.log" >&2; exit 1; }
+common+=(--set "solver.iterations=$images")
 
 printf '\n| training, %s images | threads per rank | seconds | images/s |\n|---|---:|---:|---:|\n' "$images"
 OMP_NUM_THREADS=1 "$bin" train "${common[@]}" --out "$scratch/r1t1" > "$scratch/r1t1.log" 2>&1
@@ -30,10 +32,12 @@ printf '| 1 rank | 2 | %s | %s |\n' "$(seconds "$scratch/r1t2.log")" "$(rate "$s
 OMP_NUM_THREADS=1 "$bin" train "${common[@]}" --ranks 2 --out "$scratch/r2t1" > "$scratch/r2t1.log" 2>&1
 printf '| 2 ranks | 1 | %s | %s |\n' "$(seconds "$scratch/r2t1.log")" "$(rate "$scratch/r2t1.log")"
 
-printf '\n| evaluation, 100 test frames | workers | images/s | average WFb |\n|---|---:|---:|---:|\n'
+printf '\n| evaluation, 100 test frames | workers | wall seconds | images/s (wall) | average WFb |\n|---|---:|---:|---:|---:|\n'
 for w in 1 2; do
+  t0=$(date +%s.%N)
   "$bin" eval --run "$scratch/r2t1" --limit 100 --overlays 0 --workers "$w" --out "$scratch/eval_w$w" > "$scratch/eval_w$w.log" 2>&1
-  printf '| | %s | %s | %s |\n' "$w" "$(sed -n 's/^inference \([0-9.]*\) images.*/\1/p' "$scratch/eval_w$w.log")" \
+  t1=$(date +%s.%N)
+  printf '| | %s | %.1f | %.2f | %s |\n' "$w" "$(awk "BEGIN{print $t1 - $t0}")" "$(awk "BEGIN{print 100 / ($t1 - $t0)}")" \
     "$(sed -n 's/^  average: //p' "$scratch/eval_w$w.log")"
 done
 cmp -s "$scratch/eval_w1/eval/per_image.csv" "$scratch/eval_w2/eval/per_image.csv" && echo "per-image scores identical at 1 and 2 workers" \

@@ -17,6 +17,8 @@ run="runs/$name"
 step() { printf '\n== %s\n' "$*"; }
 # Training and evaluation run one OpenMP thread unless told otherwise: on a 2-core machine that anything else uses
 # too, a 2-thread team waits on its descheduled half (measured here: 7 images/s on one thread, 2.7 on two).
+# Training stays on one rank: two (affctx train --ranks 2) are 1.44x faster here but scored lower at each of four
+# seeds (README: Training on every core); evaluation predicts one frame per core (eval --workers, the default).
 threads="${OMP_NUM_THREADS:-1}"
 
 step "installing missing Debian packages"

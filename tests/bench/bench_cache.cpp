@@ -1,5 +1,5 @@
 // The HDF5 sample cache's size and read speed (datasets/cache.h) at a compression level:
-//   build/bench_cache --config configs/affcontext_cpu.yaml --cache-dir DIR [--deflate 4] [--side train] [--set k=v]
+//   build/bench_cache --config configs/affcontext_cpu.yaml --cache-dir DIR [--deflate 1] [--side train] [--set k=v]
 // Fills DIR for the config's data (timed; an existing file in DIR is reused as it is), then reads every sample of
 // the side (plain, and zoomed when the config zooms) twice, timing the second pass (the file in the page cache, as
 // in a training's later epochs) and the first (what the disk gives), and prints the file's size.
@@ -17,7 +17,7 @@ using namespace affctx;
 
 int main(int argc, char** argv) {
   std::string config = AFFCTX_SOURCE_DIR "/configs/affcontext_cpu.yaml", dir, side = "train";
-  int deflate = 4;
+  int deflate = 1;
   std::vector<std::string> overrides;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
