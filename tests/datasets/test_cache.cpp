@@ -50,6 +50,14 @@ std::vector<CacheEntry> entries(int n, std::atomic<int>* made, int wait_ms = 0) 
   return out;
 }
 
+// Options whose messages go to `out`; fill_threads 0: one per core.
+CacheOptions writing_to(std::ostream& out, int fill_threads = 0) {
+  CacheOptions options;
+  options.messages = &out;
+  options.fill_threads = fill_threads;
+  return options;
+}
+
 void expect_same(const UmdSample& a, const UmdSample& b) {
   ASSERT_EQ(a.image.numel(), b.image.numel());
   for (int64_t i = 0; i < a.image.numel(); ++i) ASSERT_EQ(a.image.data()[i], b.image.data()[i]);
@@ -64,8 +72,7 @@ TEST(SampleCache, CompressedSamplesReadBackExactlyAndAFilledCacheIsNotFilledAgai
   TempDir dir;
   std::atomic<int> made{0};
   std::ostringstream messages;
-  CacheOptions options;
-  options.messages = &messages;
+  const CacheOptions options = writing_to(messages);
   {
     const SampleCache cache(dir.path(), "key", entries(5, &made), options);
     EXPECT_EQ(cache.filled(), 5u);
@@ -94,21 +101,18 @@ TEST(SampleCache, AFillKilledHalfWayIsNoticedAndMadeAgain) {
   std::atomic<int> made{0};
   std::string path;
   {
-    CacheOptions quiet;
     std::ostringstream sink;
-    quiet.messages = &sink;
+    const CacheOptions quiet = writing_to(sink);
     path = SampleCache(dir.path(), "key", entries(1, &made), quiet).path();  // the file name of this key
   }
   fs::remove(path);
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
-  if (child == 0) {  // a fill of 200 samples, 20 ms each, one thread: killed long before it ends
+  if (child == 0) {  // a fill of 400 samples, 20 ms each, one thread: killed long before it ends
     std::atomic<int> child_made{0};
-    CacheOptions slow;
-    slow.fill_threads = 1;
     std::ostringstream sink;
-    slow.messages = &sink;
-    SampleCache cache(dir.path(), "key", entries(200, &child_made, 20), slow);
+    const CacheOptions slow = writing_to(sink, 1);
+    SampleCache cache(dir.path(), "key", entries(400, &child_made, 20), slow);
     ::_exit(0);
   }
   // Kill it once its partial file exists (the fill writes <cache>.filling, never the cache file itself).
@@ -123,8 +127,7 @@ TEST(SampleCache, AFillKilledHalfWayIsNoticedAndMadeAgain) {
   EXPECT_FALSE(fs::exists(path)) << "a killed fill must not leave a half-made cache file";
 
   std::ostringstream messages;
-  CacheOptions options;
-  options.messages = &messages;
+  const CacheOptions options = writing_to(messages);
   const SampleCache cache(dir.path(), "key", entries(10, &made), options);
   EXPECT_NE(messages.str().find("was interrupted"), std::string::npos) << messages.str();
   EXPECT_EQ(cache.filled(), 10u);
@@ -139,20 +142,16 @@ TEST(SampleCache, TwoProcessesAskingAtOnceShareOneFill) {
   ASSERT_GE(child, 0);
   if (child == 0) {
     std::atomic<int> made{0};
-    CacheOptions options;
     std::ostringstream sink;
-    options.messages = &sink;
-    options.fill_threads = 1;
+    const CacheOptions options = writing_to(sink, 1);
     const SampleCache cache(dir.path(), "key", entries(kSamples, &made, 5), options);
     bool all = true;
     for (int k = 0; k < kSamples; ++k) all = all && cache.load(sample_of(k).id, "stamp" + std::to_string(k)).has_value();
     ::_exit(!all ? 3 : cache.filled() == 0 ? 0 : cache.filled() == kSamples ? 1 : 2);
   }
   std::atomic<int> made{0};
-  CacheOptions options;
   std::ostringstream sink;
-  options.messages = &sink;
-  options.fill_threads = 1;
+  const CacheOptions options = writing_to(sink, 1);
   const SampleCache cache(dir.path(), "key", entries(kSamples, &made, 5), options);
   int status = 0;
   ::waitpid(child, &status, 0);
@@ -168,8 +167,7 @@ TEST(SampleCache, AMakeThatThrowsFailsTheFillAndLeavesTheCacheAsItWas) {
   TempDir dir;
   std::atomic<int> made{0};
   std::ostringstream sink;
-  CacheOptions options;
-  options.messages = &sink;
+  const CacheOptions options = writing_to(sink);
   const std::string path = SampleCache(dir.path(), "key", entries(3, &made), options).path();
   std::vector<CacheEntry> failing = entries(5, &made);
   failing[4].make = []() -> std::optional<UmdSample> { throw std::runtime_error("disk on fire"); };

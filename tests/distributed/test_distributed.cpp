@@ -44,17 +44,7 @@ fs::path shared_folder(const std::string& name) {
 const fs::path& dataset() {
   static const fs::path root = [] {
     const fs::path folder = shared_folder("data");
-    if (world().is_root()) {
-      datasets::SynthOptions options;
-      options.out = (folder / "umd").string();
-      options.tools_per_category = 1;
-      options.frames_per_tool = 2;
-      options.seed = 3;
-      options.width = kTinyWidth;
-      options.height = kTinyHeight;
-      options.contact_sheet = false;
-      datasets::synthesize_dataset(options);
-    }
+    if (world().is_root()) write_tiny_dataset(folder / "umd");
     world().barrier();
     return folder / "umd";
   }();

@@ -18,21 +18,26 @@ inline constexpr int kTinyWidth = 160, kTinyHeight = 120;
 
 // Root of a synthetic dataset with 2 frames of one tool per category, generated on first use into the system
 // temp folder; it lives until the test program exits.
+// Writes that dataset into `root`.
+inline void write_tiny_dataset(const std::filesystem::path& root) {
+  datasets::SynthOptions options;
+  options.out = root.string();
+  options.tools_per_category = 1;
+  options.frames_per_tool = 2;
+  options.seed = 3;
+  options.width = kTinyWidth;
+  options.height = kTinyHeight;
+  options.contact_sheet = false;
+  datasets::synthesize_dataset(options);
+}
+
 inline const std::filesystem::path& tiny_dataset() {
   struct Dataset {
     std::filesystem::path root;
     Dataset() {
       root = std::filesystem::temp_directory_path() / ("affctx_tiny_umd_" + std::to_string(::getpid()));
       std::filesystem::remove_all(root);
-      datasets::SynthOptions options;
-      options.out = root.string();
-      options.tools_per_category = 1;
-      options.frames_per_tool = 2;
-      options.seed = 3;
-      options.width = kTinyWidth;
-      options.height = kTinyHeight;
-      options.contact_sheet = false;
-      datasets::synthesize_dataset(options);
+      write_tiny_dataset(root);
     }
     ~Dataset() {
       std::error_code ignored;
