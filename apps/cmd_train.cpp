@@ -1,6 +1,7 @@
 // affctx train --config C.yaml [--out DIR] [--resume] [--set k=v ...] [--ranks N]
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
