@@ -22,12 +22,10 @@ std::string UmdDataset::open_cache() const {
     std::vector<CacheEntry> needed;
     const bool zoomed = options_.side == Side::kTrain && options_.object_zoom > 1.f;
     for (size_t i = 0; i < frames_.size(); ++i) {
-      const FrameRecord& record = frames_[i];
-      const FramePaths paths = frame_paths(root_, record.tool, record.frame);
-      const std::string stamp = source_stamp({paths.rgb, paths.depth, paths.label, paths.label_rank});
+      const std::string stamp = sources_stamp(i);
       for (bool zoom : {false, true}) {
         if (zoom && !zoomed) continue;
-        needed.push_back({zoom ? zoomed_id(record.id) : record.id, stamp, [this, i, zoom]() -> std::optional<UmdSample> {
+        needed.push_back({cache_id(i, zoom), stamp, [this, i, zoom]() -> std::optional<UmdSample> {
           try {
             return preprocess_frame(i, zoom);
           } catch (const BadFrameError&) {
@@ -70,7 +68,7 @@ UmdSample UmdDataset::preprocess_frame(size_t i, bool zoom) const {
   const RawFrame raw = read_raw_frame(paths, options_.expected_width, options_.expected_height);
 
   UmdSample sample;
-  sample.id = zoom ? zoomed_id(record.id) : record.id;
+  sample.id = cache_id(i, zoom);
   sample.category = record.category;
   sample.category_index = record.category_index;
   bool table_found = true;
@@ -100,6 +98,16 @@ UmdSample UmdDataset::preprocess_frame(size_t i, bool zoom) const {
   return sample;
 }
 
+std::string UmdDataset::sources_stamp(size_t i) const {
+  const FrameRecord& record = frames_.at(i);
+  const FramePaths paths = frame_paths(root_, record.tool, record.frame);
+  return source_stamp({paths.rgb, paths.depth, paths.label, paths.label_rank});
+}
+
+std::string UmdDataset::cache_id(size_t i, bool zoom) const {
+  return zoom ? zoomed_id(frames_.at(i).id) : frames_.at(i).id;
+}
+
 std::string UmdDataset::zoomed_id(const std::string& id) const {
   std::ostringstream out;
   out << id << "@zoom" << options_.object_zoom;
@@ -109,20 +117,13 @@ std::string UmdDataset::zoomed_id(const std::string& id) const {
 UmdSample UmdDataset::get(size_t i, bool flip, bool zoom) const {
   if (zoom && !(options_.object_zoom > 1.f))
     throw std::invalid_argument("UmdDataset::get: a zoomed sample needs object_zoom > 1");
-  const FrameRecord& record = frames_.at(i);
-  UmdSample sample;
+  std::optional<UmdSample> cached;
   if (!options_.cache_dir.empty()) {
     open_cache();
-    const FramePaths paths = frame_paths(root_, record.tool, record.frame);
-    const std::string stamp = source_stamp({paths.rgb, paths.depth, paths.label, paths.label_rank});
-    if (auto cached = cache_->load(zoom ? zoomed_id(record.id) : record.id, stamp)) {
-      sample = std::move(*cached);
-    } else {  // not in the cache (changed since the fill, a bad frame, a zoom the fill did not make): made here
-      sample = preprocess_frame(i, zoom);
-    }
-  } else {
-    sample = preprocess_frame(i, zoom);
+    cached = cache_->load(cache_id(i, zoom), sources_stamp(i));
   }
+  // Not in the cache (changed since the fill, a bad frame, a zoom the fill did not make), or no cache: made here.
+  UmdSample sample = cached ? std::move(*cached) : preprocess_frame(i, zoom);
   return flip ? flip_sample(sample) : sample;
 }
 

@@ -77,6 +77,8 @@ class UmdDataset {
  private:
   UmdSample preprocess_frame(size_t i, bool zoom) const;
   std::string zoomed_id(const std::string& id) const;  // the cache's name of a zoomed sample
+  std::string cache_id(size_t i, bool zoom) const;     // frame i's name in the cache
+  std::string sources_stamp(size_t i) const;           // the stamp of frame i's four files
 
   DatasetOptions options_;
   std::string root_;

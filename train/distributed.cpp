@@ -21,8 +21,6 @@ struct Communicator::Handle {
 
 namespace {
 
-bool g_session = false;
-
 void check(int code, const char* what) {
   if (code == MPI_SUCCESS) return;
   char text[MPI_MAX_ERROR_STRING];
@@ -64,7 +62,6 @@ DistributedSession::DistributedSession() {
   // Errors come back as codes (turned into exceptions by check()) instead of aborting inside MPI.
   MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
   initialised_ = true;
-  g_session = true;
 }
 
 DistributedSession::~DistributedSession() {
@@ -72,12 +69,10 @@ DistributedSession::~DistributedSession() {
   int finalized = 0;
   MPI_Finalized(&finalized);
   if (!finalized) MPI_Finalize();
-  g_session = false;
 }
 
 const Communicator& Communicator::world() {
-  static const Communicator local;
-  if (!launched_by_mpi()) return local;
+  if (!launched_by_mpi()) return self();
   int initialised = 0;
   MPI_Initialized(&initialised);
   if (!initialised)
@@ -106,6 +101,12 @@ void Communicator::allreduce_sum(double* data, size_t count) const {
 }
 void Communicator::allreduce_max(int64_t* data, size_t count) const {
   allreduce(handle_, data, count, MPI_INT64_T, MPI_MAX);
+}
+
+std::pair<int64_t, int64_t> Communicator::min_max(int64_t value) const {
+  int64_t extremes[2] = {value, ~value};  // ~ reverses the order: the max of ~value is ~(the min of value)
+  allreduce_max(extremes, 2);
+  return {~extremes[1], extremes[0]};
 }
 
 void Communicator::broadcast(void* data, size_t bytes, int root) const {

@@ -12,6 +12,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "layers/module.h"
@@ -58,6 +59,8 @@ class Communicator {
   void allreduce_sum(float* data, size_t count) const;
   void allreduce_sum(double* data, size_t count) const;
   void allreduce_max(int64_t* data, size_t count) const;
+  // The smallest and the largest of `value` over the ranks (one allreduce): equal when every rank holds the same.
+  std::pair<int64_t, int64_t> min_max(int64_t value) const;
   // Root's bytes to every rank.
   void broadcast(void* data, size_t bytes, int root) const;
   std::string broadcast(const std::string& text, int root) const;

@@ -91,9 +91,9 @@ struct Trainer::State {
   // this epoch holds fewer than B.
   int64_t advance(int64_t p) const {
     p += batch;
-    if (p % per_epoch_images + batch > per_epoch_images) p = (p / per_epoch_images + 1) * per_epoch_images;
-    return p;
+    return p % per_epoch_images + batch > per_epoch_images ? next_epoch_start(p) : p;
   }
+  int64_t next_epoch_start(int64_t p) const { return (p / per_epoch_images + 1) * per_epoch_images; }
   int64_t steps_from(int64_t p) const {
     int64_t n = 0;
     for (; p < total_images; p = advance(p)) ++n;
@@ -104,10 +104,8 @@ struct Trainer::State {
   // Every rank must hold the same parameters (after the broadcast, a resume, and at each checkpoint).
   void check_replicas(const std::string& when) const {
     if (comm.size() == 1) return;
-    const int64_t digest = static_cast<int64_t>(parameter_digest(params));
-    int64_t extremes[2] = {digest, ~digest};  // max of both: the largest and (inverted) the smallest digest
-    comm.allreduce_max(extremes, 2);
-    if (extremes[0] != ~extremes[1])
+    const auto [lowest, highest] = comm.min_max(static_cast<int64_t>(parameter_digest(params)));
+    if (lowest != highest)
       throw RanksAgreedError("train: the parameters differ between the ranks " + when +
                                " (the replicas must stay bit-identical)" + where_checkpoints());
   }
@@ -133,7 +131,7 @@ struct Trainer::State {
   int64_t ims = 1, batch = 1;      // images per rank and over all ranks, per iteration
   double lr_scale = 1;
   int64_t per_epoch_images = 0, total_images = 0;
-  int64_t position = 0, iteration = 0, done_here = 0, images_here = 0, first_step = 0;
+  int64_t position = 0, iteration = 0, done_here = 0;
   bool stop_anywhere = false;
   double allreduce_seconds = 0;
   std::chrono::steady_clock::time_point t0;
@@ -204,15 +202,11 @@ void Trainer::start() {
     if (!resume_from) s.log << "no checkpoint in " << s.checkpoints.folder().string() << ": starting from scratch\n";
   }
   // Every rank must resume from the same checkpoint, or all start afresh.
-  if (s.comm.size() > 1) {
-    const int64_t found = resume_from ? resume_from->iteration : -1;
-    int64_t extremes[2] = {found, ~found};
-    s.comm.allreduce_max(extremes, 2);
-    if (extremes[0] != ~extremes[1])
-      throw RanksAgreedError("train: the ranks found different checkpoints in " + s.checkpoints.folder().string() +
-                               " (iterations " + std::to_string(~extremes[1]) + " and " + std::to_string(extremes[0]) +
-                               "): every rank must see the same output folder (a shared filesystem)");
-  }
+  const auto [lowest, highest] = s.comm.min_max(resume_from ? resume_from->iteration : -1);
+  if (lowest != highest)
+    throw RanksAgreedError("train: the ranks found different checkpoints in " + s.checkpoints.folder().string() +
+                           " (iterations " + std::to_string(lowest) + " and " + std::to_string(highest) +
+                           "): every rank must see the same output folder (a shared filesystem)");
   if (resume_from) {
     const Checkpoint& ck = *resume_from;
     copy_into_parameters(ck.tensors, s.params, ck.path.string());
@@ -262,7 +256,6 @@ void Trainer::start() {
     // The weight average starts from the weights the run starts from (imported ones included).
     if (ex.solver.ema_decay > 0) s.average.emplace(s.params, ex.solver.ema_decay);
   }
-  s.first_step = s.iteration;
   if (s.comm.is_root()) {
     // The log's columns: the model's loss terms, the total, and the global gradient norm before clipping (the first
     // thing to look at when a run diverges).
@@ -296,7 +289,7 @@ bool Trainer::step(Batch batch) {
       if (s.options.before_step) s.options.before_step(iteration, batch.images);
       // Each image's loss is scaled by 1 / (images over all ranks): the ranks' summed gradients are the mean.
       const double loss_scale = 1.0 / static_cast<double>(s.batch);
-      for (int64_t i = 0; i < s.ims && failure.empty(); ++i) {
+      for (int64_t i = 0; i < s.ims; ++i) {
         datasets::UmdSample sample = std::move(batch.images[static_cast<size_t>(i)]);
         Rng rng(image_seed(ex.seed, s.position + comm.rank() * s.ims + i));
         if (ex.scale_jitter_min != 1.f || ex.scale_jitter_max != 1.f) {
@@ -348,7 +341,7 @@ bool Trainer::step(Batch batch) {
   }
   if (agreement[1] != 0) {  // some rank's share of the epoch ran out: the next epoch starts
     s.sgd.zero_grad();
-    s.position = (s.position / s.per_epoch_images + 1) * s.per_epoch_images;
+    s.position = s.next_epoch_start(s.position);
     return false;
   }
   if (comm.size() > 1) {
@@ -369,7 +362,6 @@ bool Trainer::step(Batch batch) {
   if (s.average) s.average->update(iteration);
   s.iteration = iteration;
   ++s.done_here;
-  s.images_here += s.batch;
   s.position = s.advance(s.position);
   // The logged losses: means over the images of the iteration, all ranks'.
   std::vector<double> values;
@@ -414,8 +406,8 @@ TrainResult Trainer::finish() {
   result.iterations = s.iteration;
   result.finished = done();
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s.t0).count();
-  result.images = s.images_here;
-  result.images_per_second = result.seconds > 0 ? s.images_here / result.seconds : 0;
+  result.images = s.done_here * s.batch;
+  result.images_per_second = result.seconds > 0 ? result.images / result.seconds : 0;
   result.ranks = s.comm.size();
   result.effective_batch = s.batch;
   result.allreduce_seconds = s.allreduce_seconds;

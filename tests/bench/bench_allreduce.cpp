@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--repeats" && i + 1 < argc) {
       repeats = std::stoi(argv[++i]);
-    } else if (a == "--config" && i + 3 < argc + 0 && std::string(argv[i + 2]) == "--seconds") {
+    } else if (a == "--config" && i + 3 < argc && std::string(argv[i + 2]) == "--seconds") {
       Case c{argv[i + 1], std::stod(argv[i + 3]), 0, "given"};
       i += 3;
       if (i + 2 < argc && std::string(argv[i + 1]) == "--epoch-images") {

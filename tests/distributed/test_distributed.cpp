@@ -101,10 +101,8 @@ TEST(DataParallel, TwoRanksOfOneImageEqualOneProcessOfTwoImages) {
   TrainOptions options;
   options.after_gradients = [&](int64_t, const std::vector<NamedParameter>& params) {
     record(params, &two_ranks);
-    const int64_t digest = static_cast<int64_t>(parameter_digest(params));
-    int64_t extremes[2] = {digest, ~digest};
-    world().allreduce_max(extremes, 2);
-    differing_replicas += extremes[0] != ~extremes[1];
+    const auto [lowest, highest] = world().min_max(static_cast<int64_t>(parameter_digest(params)));
+    differing_replicas += lowest != highest;
   };
   const TrainResult r = train(experiment(dir / "ranks", 2 * kIterations), options);
   EXPECT_EQ(r.iterations, kIterations);
