@@ -205,7 +205,6 @@ ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm
                   std::to_string(prediction.objects.size()) + " detection(s))";
     return out;
   }
-  const train::PredictedObject& object = prediction.objects[static_cast<size_t>(out.object)];
   if (geometry_cache && geometry_cache->count(out.object)) {
     out.geometry = geometry_cache->at(out.object);
   } else {
