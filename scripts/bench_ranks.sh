@@ -4,7 +4,9 @@
 # Trains CONFIG for IMAGES images (solver.iterations counts images of its base batch) three ways: 1 rank x 1
 # OpenMP thread, 1 rank x 2 threads, 2 ranks x 1 thread (affctx train --ranks 2), each from scratch into a scratch
 # folder, and prints images/s; then evaluates the 2-rank run's weights on 100 test frames with --workers 1 and 2
-# (the scores must agree). The sample cache is filled before the first timing. Prints lscpu's model and the load.
+# (the scores must agree). The sample cache is filled before the first timing. Prints lscpu's model and the load,
+# and first what the cores give at all (build/tests/bench_cores: an FMA loop and a memory triad on one thread and
+# on every core at once): the ceiling no number of ranks can pass here.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -18,6 +20,14 @@ echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; load bef
 common=(--config "$config" --set checkpoint.interval=100000000 --set log.interval=100000)
 rate() { sed -n 's/.* s (\([0-9.]*\) images\/s.*/\1/p' "$1" | tail -1; }
 seconds() { sed -n 's/^iterations .* in \([0-9.]*\) s .*/\1/p' "$1" | tail -1; }
+
+cores_bench="$(dirname "$bin")/tests/bench_cores"
+if [ -x "$cores_bench" ]; then
+  printf '\nwhat the cores give at once (%s):\n' "$cores_bench"
+  "$cores_bench" --seconds 2
+else
+  echo "($cores_bench not built: configure with -DAFFCTX_BUILD_BENCHMARKS=ON for the cores' ceiling)"
+fi
 
 echo "filling the sample cache (once)"
 OMP_NUM_THREADS=1 "$bin" train "${common[@]}" --set solver.iterations=1 --out "$scratch/warm" > "$scratch/warm.log" 2>&1 \
