@@ -7,6 +7,7 @@
 #include <cstring>
 #include <iostream>
 #include <memory>
+#include <string>
 #include <thread>
 
 #include "apps/command.h"
@@ -91,8 +92,10 @@ void train_here(const TrainArgs& args) {
   } catch (const std::exception& e) {
     if (world.size() == 1) throw;
     // Only this rank saw it: the others wait in a collective, so the whole job is ended from here.
-    std::cerr << "affctx: error on rank " << world.rank() << " of " << world.size() << ": " << e.what()
-              << "; stopping every rank" << std::endl;
+    // One write, so that ranks failing at once (a bad dataset path) print whole lines, not interleaved pieces.
+    const std::string line = "affctx: error on rank " + std::to_string(world.rank()) + " of " +
+                             std::to_string(world.size()) + ": " + e.what() + "; stopping every rank\n";
+    std::cerr.write(line.data(), static_cast<std::streamsize>(line.size())).flush();
     world.abort(1);
   }
 }

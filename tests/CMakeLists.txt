@@ -38,6 +38,13 @@ add_test(NAME distributed.two_ranks
 # Open MPI refuses root without these (CI runs as root); --oversubscribe: a loaded or one-core machine still runs it.
 set_tests_properties(distributed.two_ranks PROPERTIES TIMEOUT 600 PROCESSORS 2
                      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+# The README's cluster launch (a hostfile, --bind-to none) with this machine as the one node.
+add_test(NAME distributed.hostfile
+         COMMAND ${MPIEXEC_EXECUTABLE} --hostfile ${CMAKE_CURRENT_SOURCE_DIR}/distributed/localhost.hosts
+                 ${MPIEXEC_NUMPROC_FLAG} 2 --bind-to none $<TARGET_FILE:test_distributed>
+                 --gtest_filter=DataParallel.TwoRanksOfOneImageEqualOneProcessOfTwoImages:GradientAverager.*)
+set_tests_properties(distributed.hostfile PROPERTIES TIMEOUT 600 PROCESSORS 2
+                     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
 if(TARGET test_arm)  # the command tests run the built `affctx act`
   add_dependencies(test_arm affctx)
 endif()

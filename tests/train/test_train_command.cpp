@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 
 #include <yaml-cpp/yaml.h>
 
@@ -45,7 +46,8 @@ TEST(TrainCommand, RanksStartsMpirunAndTheRunResumesOnOneProcess) {
   ASSERT_EQ(two.exit_code, 0) << two.output;
   EXPECT_TRUE(contains(two.output, "starting 2 ranks: mpirun -np 2")) << two.output;
   EXPECT_TRUE(contains(two.output, "on 2 ranks")) << two.output;
-  EXPECT_TRUE(contains(two.output, "effective batch 2; learning rate 0.02")) << two.output;  // linear: 2 x 0.01
+  // The CPU configs keep the rate at a larger batch (lr_scaling none); linear would double it.
+  EXPECT_TRUE(contains(two.output, "effective batch 2; learning rate 0.01")) << two.output;
   EXPECT_TRUE(contains(two.output, "iterations 4/6")) << two.output;
   EXPECT_EQ(loss_rows(run / "loss.csv").size(), 4u);  // one writer
   const Outcome one = run_affctx(base + " --resume");
@@ -53,6 +55,25 @@ TEST(TrainCommand, RanksStartsMpirunAndTheRunResumesOnOneProcess) {
   EXPECT_TRUE(contains(one.output, "its effective batch was 2, now 1")) << one.output;
   EXPECT_TRUE(contains(one.output, "iterations 8/8")) << one.output;  // 4 + the 4 images left, one each
   EXPECT_TRUE(fs::exists(run / "weights.h5"));
+}
+
+// An error that only rank 0 sees outside an iteration (it alone creates the output folder; here a file is in the
+// way) ends the whole job through MPI_Abort with the error printed, instead of rank 1 waiting in a collective.
+TEST(TrainCommand, AnErrorOnOneRankOutsideAnIterationEndsEveryRank) {
+  TempDir dir;
+  const fs::path in_the_way = dir / "run";
+  { std::ofstream(in_the_way) << "not a folder\n"; }
+  const std::string sets = set_arguments(tiny_overrides(dir / "ignored", 3), {"output_dir"});
+  const Outcome two = run_affctx("train --config " + quoted(tiny_config_path()) + " --out " +
+                                 quoted(in_the_way.string()) + sets + " --ranks 2");
+  EXPECT_NE(two.exit_code, 0) << two.output;
+  EXPECT_TRUE(contains(two.output, "error on rank 0 of 2")) << two.output;
+  EXPECT_TRUE(contains(two.output, in_the_way.string())) << two.output;
+  EXPECT_TRUE(contains(two.output, "stopping every rank")) << two.output;
+  std::ifstream kept(in_the_way);
+  std::string line;
+  std::getline(kept, line);
+  EXPECT_EQ(line, "not a folder");
 }
 
 TEST(TrainCommand, OutAndSetOverridesReachTheRunFolderAndResumeContinues) {
