@@ -10,9 +10,11 @@
 #           0.25 (none); mask branch 64 and 32 channels (512, 512), deconvolutions [4, 2, 1] three times: 7 -> 14
 #           (the attention map; the paper: 30) -> 28 -> 56 (the mask; 244), full rather than the code's channel-wise
 #           (mask_deconv); score threshold 0.5 (the demo's 0.9).
-#   solver: lr 0.01 (0.001) with a 200-iteration warm-up and gradient clipping at norm 20; 3 epochs of four samples
-#           per frame (5 of two) with one lr step, after epoch 2 (the paper steps every 2 epochs: after 2 and 4);
-#           conv1 and conv2 train (lr_mult 1; the paper freezes them, for ImageNet weights the CPU configs lack).
+#   solver: lr 0.01 (0.001) with a 200-iteration warm-up and gradient clipping at norm 20; 5 epochs of four samples
+#           per frame (5 of two) with one lr step, after epoch 4 (the paper steps every 2 epochs: after 2 and 4);
+#           13 minutes on the two ranks of a 2-core machine (3 epochs, the earlier default: 0.451 -> 0.625 at seed 1);
+#           conv1 and conv2 train (lr_mult 1; the paper freezes them, for ImageNet weights the CPU configs lack);
+#           lr_scaling none: on N ranks the rate stays 0.01 (base_paper: linear, N x lr).
 #   eval:   a second pass zoomed 2x onto the top detection (eval.zoom 2). README: 0.289 -> 0.466 on the novel
 #           categories from the zoom at seed 1.
 base: base_paper.yaml
@@ -43,10 +45,13 @@ model:
   score_threshold: 0.5
 solver:
   lr: 0.01
-  epochs: 3                     # of 4 samples per frame (plain, flipped, zoomed, both): 5,760 iterations
-  lr_step_epochs: 2
+  epochs: 5                     # of 4 samples per frame (plain, flipped, zoomed, both): 9,600 images
+  lr_step_epochs: 4
   warmup_iterations: 200
   clip_grad_norm: 20
+  lr_scaling: none              # 2 ranks keep lr 0.01 at the batch of 2: 0.457 +- 0.031 over seeds 1-4 against one
+                                # rank's 0.416 +- 0.051; linear (0.02) fell to 0.264 +- 0.038 (README: Training on
+                                # every core)
   lr_mult:                      # from scratch, conv1 and conv2 must learn too
     backbone.conv1_*: 1
     backbone.conv2_*: 1

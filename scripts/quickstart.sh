@@ -4,7 +4,7 @@
 # evaluate it on the unseen categories and print the per-affordance table. Idempotent: a finished training run
 # is evaluated again rather than retrained; an interrupted one resumes.
 # Environment: AFFCTX_CONFIG (default configs/affcontext_cpu.yaml), AFFCTX_DATA (dataset folder),
-# AFFCTX_BUILD_DIR (default build/).
+# AFFCTX_BUILD_DIR (default build/), AFFCTX_RANKS (training ranks; default one per core).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -17,9 +17,11 @@ run="runs/$name"
 step() { printf '\n== %s\n' "$*"; }
 # Training and evaluation run one OpenMP thread unless told otherwise: on a 2-core machine that anything else uses
 # too, a 2-thread team waits on its descheduled half (measured here: 7 images/s on one thread, 2.7 on two).
-# Training stays on one rank: two (affctx train --ranks 2) are 1.44x faster here but scored lower at each of four
-# seeds (README: Training on every core); evaluation predicts one frame per core (eval --workers, the default).
+# Training runs one rank per core (affctx train --ranks N, one thread each: 1.44x the images/s of one rank on this
+# 2-vCPU machine, and over seeds 1-4 the same novel-category score; README: Training on every core); evaluation
+# predicts one frame per core (eval --workers, the default). AFFCTX_RANKS=1 trains on one process.
 threads="${OMP_NUM_THREADS:-1}"
+ranks="${AFFCTX_RANKS:-$(nproc 2>/dev/null || echo 1)}"
 
 step "installing missing Debian packages"
 scripts/install_deps.sh
@@ -46,7 +48,8 @@ else
   step "training $config into $run (resumes if interrupted)"
   resume=()
   [ -d "$run/checkpoints" ] && resume=(--resume)
-  OMP_NUM_THREADS="$threads" "$bin" train --config "$config" --out "$run" --set "data.root=$data" "${resume[@]}"
+  OMP_NUM_THREADS="$threads" "$bin" train --config "$config" --out "$run" --set "data.root=$data" --ranks "$ranks" \
+    "${resume[@]}"
 fi
 step "evaluating $run on the novel categories (test side)"
 OMP_NUM_THREADS="$threads" "$bin" eval --run "$run"
