@@ -19,6 +19,7 @@ usage: scripts/ablation.sh [options]
   --out DIR         sweep folder (default: runs/ablation)
   --set KEY=VALUE   config override passed to every training run (repeatable), e.g. solver.iterations=20
   --binary PATH     the affctx executable (default: build/affctx)
+  --ranks N         data-parallel training ranks (default: one per core, as scripts/quickstart.sh; 1: one process)
   --format md|latex the table's format (default: md)
   -h, --help        this text
 Relative paths are taken from the current folder; the defaults from the repository root.
@@ -40,6 +41,7 @@ data=""
 out=""
 binary=""
 format="md"
+ranks="$(nproc 2>/dev/null || echo 1)"
 sets=()
 
 need_value() { [[ $# -ge 2 && -n "$2" ]] || die "$1 needs a value (see --help)"; }
@@ -52,6 +54,7 @@ while [[ $# -gt 0 ]]; do
     --set) need_value "$@"; sets+=("$2"); shift 2 ;;
     --binary) need_value "$@"; binary="$(realpath -m -- "$2")"; shift 2 ;;
     --format) need_value "$@"; format="$2"; shift 2 ;;
+    --ranks) need_value "$@"; ranks="$2"; shift 2 ;;
     -h | --help) usage; exit 0 ;;
     *) usage >&2; die "unknown argument '$1'" ;;
   esac
@@ -63,6 +66,7 @@ binary="${binary:-$root/build/affctx}"
 out="${out:-$root/runs/ablation}"
 
 [[ "$format" == md || "$format" == latex ]] || die "--format must be md or latex, got '$format'"
+[[ "$ranks" =~ ^[1-9][0-9]*$ ]] || die "--ranks must be a positive whole number, got '$ranks'"
 seeds=()
 IFS=',' read -r -a seed_items <<<"$seeds_text"
 for seed in "${seed_items[@]}"; do
@@ -175,7 +179,7 @@ $(sed 's/^/    /' "$dir/sweep_settings.txt")
       else
         say "$tag: training -> $dir"
       fi
-      run_child "$dir" "$binary" train --config "$config" --out "$dir" "${resume[@]+"${resume[@]}"}" \
+      run_child "$dir" "$binary" train --config "$config" --out "$dir" --ranks "$ranks" "${resume[@]+"${resume[@]}"}" \
         "${overrides[@]}" || die "$tag: training failed (exit $?); checkpoints, if any, are in $dir/checkpoints"
       # The trainer returns normally when a signal stopped it; only a finished schedule writes weights.h5.
       [[ -f "$dir/weights.h5" ]] || die "$tag: training stopped before the end (no $dir/weights.h5); re-run to resume"
