@@ -118,9 +118,7 @@ int main(int argc, char** argv) {
   volatile double sink = 0;
   long fma_n = 1 << 20;
   for (;;) {
-    const auto start = Clock::now();
-    sink = sink + fma_kernel(fma_n);
-    const double sec = std::chrono::duration<double>(Clock::now() - start).count();
+    const double sec = together(1, [&](int) { sink = sink + fma_kernel(fma_n); })[0];
     if (sec > 0.2) {
       fma_n = static_cast<long>(fma_n * target_seconds / sec);
       break;
@@ -130,13 +128,8 @@ int main(int argc, char** argv) {
   const size_t triad_n = size_t{16} << 20;  // 64 MB a vector
   std::vector<Triad> triads;
   for (int t = 0; t < threads; ++t) triads.emplace_back(triad_n);
-  int triad_repeats = 1;
-  {
-    const auto start = Clock::now();
-    sink = sink + triads[0].run(1);
-    const double sec = std::chrono::duration<double>(Clock::now() - start).count();
-    triad_repeats = std::max(1, static_cast<int>(target_seconds / sec));
-  }
+  const double triad_once = together(1, [&](int) { sink = sink + triads[0].run(1); })[0];
+  const int triad_repeats = std::max(1, static_cast<int>(target_seconds / triad_once));
 
   std::printf("%d thread(s) at once against one alone (each kernel about %.1f s on one thread)\n\n", threads,
               target_seconds);
