@@ -85,7 +85,9 @@ void train_here(const TrainArgs& args) {
     std::cout << "iterations " << r.iterations << "/" << r.total_iterations << " in " << r.seconds << " s ("
               << r.images_per_second << " images/s over " << r.ranks << " rank(s), effective batch "
               << r.effective_batch << "), peak memory " << r.peak_rss_bytes / (1 << 20) << " MiB";
-    if (r.ranks > 1) std::cout << ", allreduce " << r.allreduce_seconds << " s";
+    if (r.ranks > 1)
+      std::cout << "\nrank 0: forward and backward " << r.compute_seconds << " s, waiting for the slowest rank "
+                << r.wait_seconds << " s, gradient allreduce " << r.allreduce_seconds << " s";
     std::cout << "\nloss curve: " << (experiment.output_dir / "loss.png").string() << "\n";
   } catch (const train::RanksAgreedError&) {
     throw;  // every rank stops with it; MPI ends normally

@@ -1,5 +1,9 @@
 #include "datasets/prefetch.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <iostream>
 
 namespace affctx::datasets {
@@ -19,8 +23,10 @@ std::vector<SampleRef> epoch_order(const UmdDataset& dataset, Rng* rng) {
   return order;
 }
 
-Prefetcher::Prefetcher(const UmdDataset& dataset, std::vector<SampleRef> order, size_t capacity, size_t start)
-    : dataset_(dataset), order_(std::move(order)), capacity_(std::max<size_t>(1, capacity)), start_(start) {
+Prefetcher::Prefetcher(const UmdDataset& dataset, std::vector<SampleRef> order, size_t capacity, size_t start,
+                       int nice)
+    : dataset_(dataset), order_(std::move(order)), capacity_(std::max<size_t>(1, capacity)), start_(start),
+      nice_(nice) {
   worker_ = std::thread([this] { run(); });
 }
 
@@ -34,6 +40,8 @@ Prefetcher::~Prefetcher() {
 }
 
 void Prefetcher::run() {
+  // Linux keeps a nice value per thread: this lowers the decoding thread only. A refusal leaves it as it was.
+  if (nice_ != 0) (void)::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), nice_);
   for (size_t position = start_; position < order_.size(); ++position) {
     {
       std::unique_lock<std::mutex> lock(mutex_);

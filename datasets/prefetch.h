@@ -32,9 +32,14 @@ std::vector<SampleRef> epoch_order(const UmdDataset& dataset, Rng* rng);
 // background thread holding at most `capacity` finished samples. With the dataset's skip_bad, a BadFrameError is
 // a warning on stderr, the frame is skipped and recorded in the dataset's bad-frame summary (printed when the
 // epoch ends); otherwise, and for any other error, next() rethrows it. The dataset must outlive the Prefetcher.
+// A `nice` above 0 lowers the decoding thread's priority (Linux: setpriority on that thread), so that on a core the
+// training thread also needs, the decoding runs in the time training leaves free (under MPI, while a rank waits
+// for a slower one) instead of taking it from the training; a thread that falls behind still gets the core as
+// soon as next() blocks on it.
 class Prefetcher {
  public:
-  Prefetcher(const UmdDataset& dataset, std::vector<SampleRef> order, size_t capacity = 8, size_t start = 0);
+  Prefetcher(const UmdDataset& dataset, std::vector<SampleRef> order, size_t capacity = 8, size_t start = 0,
+             int nice = 0);
   ~Prefetcher();  // stops and joins the thread
   Prefetcher(const Prefetcher&) = delete;
   Prefetcher& operator=(const Prefetcher&) = delete;
@@ -51,6 +56,7 @@ class Prefetcher {
   const std::vector<SampleRef> order_;
   const size_t capacity_;
   size_t start_;
+  const int nice_;
   mutable std::mutex mutex_;
   std::condition_variable changed_;
   std::deque<UmdSample> ready_;

@@ -134,6 +134,7 @@ struct Trainer::State {
   int64_t position = 0, iteration = 0, done_here = 0;
   bool stop_anywhere = false;
   double allreduce_seconds = 0;
+  double wait_seconds = 0, compute_seconds = 0;
   std::chrono::steady_clock::time_point t0;
 };
 
@@ -329,7 +330,10 @@ bool Trainer::step(Batch batch) {
                                     train::stop_requested() ? 1 : 0};
   const std::vector<int64_t> defined = s.averager->defined_flags();
   agreement.insert(agreement.end(), defined.begin(), defined.end());
+  const auto ta = std::chrono::steady_clock::now();
   comm.allreduce_max(agreement.data(), agreement.size());
+  s.compute_seconds += std::chrono::duration<double>(ta - ti).count();
+  s.wait_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count();
   s.stop_anywhere = agreement[2] != 0;
   if (agreement[0] != 0) {
     s.sgd.zero_grad();
@@ -411,6 +415,8 @@ TrainResult Trainer::finish() {
   result.ranks = s.comm.size();
   result.effective_batch = s.batch;
   result.allreduce_seconds = s.allreduce_seconds;
+  result.wait_seconds = s.wait_seconds;
+  result.compute_seconds = s.compute_seconds;
   result.peak_rss_bytes = memory_usage().peak_rss_bytes;
   for (const std::string& term : s.terms) result.last_losses.emplace_back(term, s.progress->running_mean(term));
   if (result.finished) {
@@ -468,7 +474,10 @@ TrainResult run_training(const Experiment& ex, const TrainOptions& options) {
   };
   while (!trainer.done() && !stopping()) {
     const int64_t epoch = trainer.epoch();
-    datasets::Prefetcher prefetcher(trainer.data(), trainer.shard(), ex.prefetch);
+    // Over ranks every core trains: the decoding thread takes the time a rank waits for the slowest one
+    // (with MPI's yield, set in DistributedSession) instead of the rank's own compute time.
+    const int decode_nice = trainer.comm().size() > 1 ? 19 : 0;
+    datasets::Prefetcher prefetcher(trainer.data(), trainer.shard(), ex.prefetch, 0, decode_nice);
     while (!trainer.done() && trainer.epoch() == epoch) {
       Trainer::Batch batch;
       try {

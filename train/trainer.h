@@ -51,6 +51,8 @@ struct TrainResult {
   int ranks = 1;
   int64_t effective_batch = 1;   // ranks x solver.ims_per_batch
   double allreduce_seconds = 0;  // this rank's time in the gradient allreduce, this invocation
+  double wait_seconds = 0;       // this rank's time in each step's agreement: mostly waiting for the slowest rank
+  double compute_seconds = 0;    // this rank's forward and backward time (the steps up to the agreement)
   int64_t peak_rss_bytes = 0;
   std::vector<std::pair<std::string, double>> last_losses;  // running means at the end
   std::filesystem::path weights;  // the exported final weights (only when finished)

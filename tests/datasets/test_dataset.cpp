@@ -1,8 +1,15 @@
 // Synthesize -> load round trip, flips through the dataset, the prefetching iterator and the HDF5 cache.
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "datasets/cache.h"
 #include "datasets/prefetch.h"
@@ -141,6 +148,43 @@ TEST_F(DatasetTest, PrefetcherYieldsTheOrderAndResumesMidEpoch) {
   Prefetcher resumed(dataset, order, 2, 5);
   EXPECT_EQ(resumed.next()->id, dataset.frame(order[5].index).id);
   // Destroying a Prefetcher with samples still queued stops its thread cleanly.
+}
+
+// The nice values of this process's threads, from /proc/self/task/<tid>/stat (field 19).
+std::vector<int> thread_nice_values() {
+  std::vector<int> values;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+    std::ifstream in(task.path() / "stat");
+    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::istringstream fields(stat.substr(stat.rfind(')') + 2));  // after "pid (name) "
+    std::string field;
+    for (int i = 3; i <= 19 && fields >> field; ++i)
+      if (i == 19) values.push_back(std::stoi(field));
+  }
+  return values;
+}
+
+TEST_F(DatasetTest, PrefetcherWithANiceValueLowersOnlyItsThreadAndStillYieldsTheOrder) {
+  const UmdDataset dataset(options());
+  Rng rng(5);
+  const auto order = epoch_order(dataset, &rng);
+  const auto niced = [] {
+    const std::vector<int> v = thread_nice_values();
+    return std::count(v.begin(), v.end(), 19);
+  };
+  const auto before = niced();  // other threads of the test runner, if it runs niced itself
+  const int caller = ::getpriority(PRIO_PROCESS, 0);
+  Prefetcher prefetch(dataset, order, 2, 0, 19);
+  size_t n = 0;
+  while (auto sample = prefetch.next()) {
+    if (n == 0) EXPECT_EQ(niced(), before + 1) << "the decoding thread, and only it, runs at nice 19";
+    ASSERT_LT(n, order.size());
+    EXPECT_EQ(sample->id, dataset.frame(order[n].index).id);
+    EXPECT_EQ(sample->flipped, order[n].flip);
+    ++n;
+  }
+  EXPECT_EQ(n, order.size());
+  EXPECT_EQ(::getpriority(PRIO_PROCESS, 0), caller) << "the calling thread keeps its priority";
 }
 
 TEST_F(DatasetTest, CacheReturnsIdenticalSamplesAndNoticesChangedSettings) {

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <regex>
+#include <string>
 
 #include <yaml-cpp/yaml.h>
 
@@ -49,6 +51,18 @@ TEST(TrainCommand, RanksStartsMpirunAndTheRunResumesOnOneProcess) {
   // The CPU configs keep the rate at a larger batch (lr_scaling none); linear would double it.
   EXPECT_TRUE(contains(two.output, "effective batch 2; learning rate 0.01")) << two.output;
   EXPECT_TRUE(contains(two.output, "iterations 4/6")) << two.output;
+  // Where rank 0's time went: its parts are measured inside the run's wall time.
+  std::smatch parts, total;
+  const std::regex parts_line(
+      "rank 0: forward and backward ([0-9.e-]+) s, waiting for the slowest rank ([0-9.e-]+) s, "
+      "gradient allreduce ([0-9.e-]+) s");
+  ASSERT_TRUE(std::regex_search(two.output, parts, parts_line)) << two.output;
+  ASSERT_TRUE(std::regex_search(two.output, total, std::regex("iterations 4/6 in ([0-9.e-]+) s"))) << two.output;
+  const double compute = std::stod(parts[1]), wait = std::stod(parts[2]), allreduce = std::stod(parts[3]);
+  EXPECT_GT(compute, 0.0);
+  EXPECT_GE(wait, 0.0);
+  EXPECT_GT(allreduce, 0.0);
+  EXPECT_LE(compute + wait + allreduce, std::stod(total[1]));
   EXPECT_EQ(loss_rows(run / "loss.csv").size(), 4u);  // one writer
   const Outcome one = run_affctx(base + " --resume");
   ASSERT_EQ(one.exit_code, 0) << one.output;
