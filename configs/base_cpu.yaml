@@ -50,8 +50,8 @@ solver:
   warmup_iterations: 200
   clip_grad_norm: 20
   lr_scaling: none              # 2 ranks keep lr 0.01 at the batch of 2: 0.457 +- 0.031 over seeds 1-4 against one
-                                # rank's 0.416 +- 0.051; linear (0.02) fell to 0.264 +- 0.038 (README: Training on
-                                # every core)
+                                # rank's 0.416 +- 0.051 at 3 epochs, 0.594 +- 0.025 against 0.519 +- 0.044 at 5;
+                                # linear (0.02) fell to 0.264 +- 0.038 (README: Training on every core)
   lr_mult:                      # from scratch, conv1 and conv2 must learn too
     backbone.conv1_*: 1
     backbone.conv2_*: 1
