@@ -156,6 +156,7 @@ std::vector<int> thread_nice_values() {
   for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
     std::ifstream in(task.path() / "stat");
     std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (stat.rfind(')') == std::string::npos) continue;  // a thread that ended while we looked
     std::istringstream fields(stat.substr(stat.rfind(')') + 2));  // after "pid (name) "
     std::string field;
     for (int i = 3; i <= 19 && fields >> field; ++i)
