@@ -384,21 +384,26 @@ bool Trainer::step(Batch batch) {
 void Trainer::checkpoint() {
   State& s = *s_;
   s.check_replicas("at iteration " + std::to_string(s.iteration));
-  if (!s.comm.is_root()) return;
-  std::map<std::string, std::string> meta{{"position", std::to_string(s.position)},
-                                          {"effective_batch", std::to_string(s.batch)},
-                                          {"ranks", std::to_string(s.comm.size())},
-                                          {"config", s.ex.resolved_yaml},
-                                          {"total_iterations", std::to_string(total())}};
-  NamedTensors optimizer_state = s.sgd.state();
-  if (s.average) s.average->append_to(&optimizer_state);
-  const std::filesystem::path path = s.checkpoints.save(s.iteration, parameter_tensors(s.params), optimizer_state, meta);
-  try {
-    plot_loss_log(s.loss_log->path(), s.ex.output_dir / "loss.png");
-  } catch (const std::exception& e) {
-    s.progress->message(std::string("warning: loss curve not drawn: ") + e.what());
+  if (s.comm.is_root()) {
+    std::map<std::string, std::string> meta{{"position", std::to_string(s.position)},
+                                            {"effective_batch", std::to_string(s.batch)},
+                                            {"ranks", std::to_string(s.comm.size())},
+                                            {"config", s.ex.resolved_yaml},
+                                            {"total_iterations", std::to_string(total())}};
+    NamedTensors optimizer_state = s.sgd.state();
+    if (s.average) s.average->append_to(&optimizer_state);
+    const std::filesystem::path path =
+        s.checkpoints.save(s.iteration, parameter_tensors(s.params), optimizer_state, meta);
+    try {
+      plot_loss_log(s.loss_log->path(), s.ex.output_dir / "loss.png");
+    } catch (const std::exception& e) {
+      s.progress->message(std::string("warning: loss curve not drawn: ") + e.what());
+    }
+    s.progress->message("checkpoint " + path.string());
   }
-  s.progress->message("checkpoint " + path.string());
+  // Every rank returns once the checkpoint is on disk, so that what any rank does next (a resume in this process,
+  // a look at the folder) finds it: without this a second rank could look before rank 0 had written it.
+  s.comm.barrier();
 }
 
 TrainResult Trainer::finish() {
@@ -419,9 +424,8 @@ TrainResult Trainer::finish() {
   result.compute_seconds = s.compute_seconds;
   result.peak_rss_bytes = memory_usage().peak_rss_bytes;
   for (const std::string& term : s.terms) result.last_losses.emplace_back(term, s.progress->running_mean(term));
-  if (result.finished) {
-    result.weights = ex.output_dir / "weights.h5";
-    if (!s.comm.is_root()) return result;
+  if (result.finished) result.weights = ex.output_dir / "weights.h5";
+  if (result.finished && s.comm.is_root()) {
     WeightsFile weights;
     weights.tensors = parameter_tensors(s.params);
     weights.attributes = {{"config", ex.resolved_yaml}, {"iterations", std::to_string(s.iteration)}, {"weights", "last"}};
@@ -434,6 +438,7 @@ TrainResult Trainer::finish() {
     save_weights(result.weights, weights);
     s.log << "final weights" << (s.average ? " (weight average)" : "") << ": " << result.weights.string() << "\n";
   }
+  s.comm.barrier();  // every rank returns with the weights file written (as after a checkpoint)
   return result;
 }
 
