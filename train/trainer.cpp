@@ -401,9 +401,6 @@ void Trainer::checkpoint() {
     }
     s.progress->message("checkpoint " + path.string());
   }
-  // Every rank returns once the checkpoint is on disk, so that what any rank does next (a resume in this process,
-  // a look at the folder) finds it: without this a second rank could look before rank 0 had written it.
-  s.comm.barrier();
 }
 
 TrainResult Trainer::finish() {
@@ -438,7 +435,10 @@ TrainResult Trainer::finish() {
     save_weights(result.weights, weights);
     s.log << "final weights" << (s.average ? " (weight average)" : "") << ": " << result.weights.string() << "\n";
   }
-  s.comm.barrier();  // every rank returns with the weights file written (as after a checkpoint)
+  // Every rank returns once rank 0's last checkpoint and the weights are on disk, so that what any rank does next
+  // (a resume in this process, a look at the folder) finds them. A checkpoint inside the run needs no barrier of
+  // its own: no rank gets past the next step's agreement before rank 0 has written it.
+  s.comm.barrier();
   return result;
 }
 

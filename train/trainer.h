@@ -66,7 +66,8 @@ struct TrainResult {
 //                            NaN, short batches, stop requests), the gradient average, SGD step, log row, progress
 //   t.checkpoint()           (rank 0) parameters, optimiser (and weight average) state, the position, atomically;
 //                            every rank first checks that the replicas are bit-identical
-//   t.finish()               the result, and at the schedule's end (rank 0) the exported weights
+//   t.finish()               the result, and at the schedule's end (rank 0) the exported weights; every rank
+//                            returns once rank 0 has written its files
 class Trainer {
  public:
   Trainer(const Experiment& experiment, const TrainOptions& options);
