@@ -58,43 +58,50 @@ find_package(MPI QUIET COMPONENTS C)
 affctx_require(MPI_C_FOUND "MPI (Open MPI: data-parallel training, mpirun)" "libopenmpi-dev openmpi-bin")
 find_package(Threads REQUIRED)
 
-# Each folder is one library; dependencies point one way: autograd <- layers <- datasets/train/eval/arm <- apps.
+# Each folder is one library with one job (docs/design/layout.md); dependencies point down only, and each link line
+# is exactly what the folder's files include:
+#   core, pddl <- autograd, sim <- layers, datasets <- synth, model <- train, eval, robot <- planning <- trials <- apps
 function(affctx_library name folder)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${folder}/*.cpp ${CMAKE_SOURCE_DIR}/${folder}/*/*.cpp)
-  if(sources)
-    add_library(${name} STATIC ${sources})
-    target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
-    target_link_libraries(${name} PUBLIC ${ARGN})
-  else()  # a folder whose code has not landed yet
-    add_library(${name} INTERFACE)
-    target_include_directories(${name} INTERFACE ${CMAKE_SOURCE_DIR})
-    target_link_libraries(${name} INTERFACE ${ARGN})
-  endif()
+  add_library(${name} STATIC ${sources})
+  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${ARGN})
 endfunction()
 
-affctx_library(affctx_autograd autograd Eigen3::Eigen OpenMP::OpenMP_CXX)
-affctx_library(affctx_layers layers affctx_autograd ${OpenCV_LIBS})
-# sim/: the 3D synthetic world (tools, scene, ray-cast Kinect), used by datasets/ (the generator) and arm/.
-affctx_library(affctx_sim sim affctx_autograd Eigen3::Eigen ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
-affctx_library(affctx_datasets datasets affctx_layers affctx_sim ${OpenCV_LIBS} PkgConfig::MATIO
-               HDF5::HDF5 Threads::Threads nlohmann_json::nlohmann_json)
-affctx_library(affctx_train train affctx_layers affctx_datasets yaml-cpp ${OpenCV_LIBS} HDF5::HDF5 protobuf::libprotobuf
-               MPI::MPI_C)
-# train/ reads .caffemodel files through classes generated from our own minimal subset of Caffe's caffe.proto;
-# they land in the build tree as train/proto/caffe_weights.pb.{h,cc}.
-protobuf_generate(TARGET affctx_train PROTOS ${CMAKE_SOURCE_DIR}/train/proto/caffe_weights.proto
+affctx_library(affctx_core core Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json)
+affctx_library(affctx_pddl pddl)
+affctx_library(affctx_autograd autograd affctx_core Eigen3::Eigen OpenMP::OpenMP_CXX)
+affctx_library(affctx_sim sim affctx_core Eigen3::Eigen ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+affctx_library(affctx_layers layers affctx_autograd affctx_core Eigen3::Eigen ${OpenCV_LIBS})
+affctx_library(affctx_datasets datasets affctx_autograd affctx_core ${OpenCV_LIBS} PkgConfig::MATIO HDF5::HDF5
+               Threads::Threads)
+affctx_library(affctx_synth synth affctx_sim affctx_datasets affctx_core ${OpenCV_LIBS})
+affctx_library(affctx_model model affctx_layers affctx_datasets affctx_autograd affctx_core ${OpenCV_LIBS} HDF5::HDF5
+               protobuf::libprotobuf yaml-cpp)
+# model/ reads .caffemodel files through classes generated from our own minimal subset of Caffe's caffe.proto;
+# they land in the build tree as model/proto/caffe_weights.pb.{h,cc}.
+protobuf_generate(TARGET affctx_model PROTOS ${CMAKE_SOURCE_DIR}/model/proto/caffe_weights.proto
                   IMPORT_DIRS ${CMAKE_SOURCE_DIR} PROTOC_OUT_DIR ${CMAKE_BINARY_DIR})
-target_include_directories(affctx_train PUBLIC ${CMAKE_BINARY_DIR})
-affctx_library(affctx_eval eval affctx_train affctx_layers affctx_datasets ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
-affctx_library(affctx_arm arm affctx_train affctx_datasets affctx_sim Ceres::ceres yaml-cpp nlohmann_json::nlohmann_json)
-# The shipped PDDL domain is compiled into the arm library (arm/pddl/affordance.pddl stays the file people read and
-# other planners take), as the generated header arm/pddl/affordance_domain_text.h in the build tree.
-set(affctx_domain_file ${CMAKE_SOURCE_DIR}/arm/pddl/affordance.pddl)
+target_include_directories(affctx_model PUBLIC ${CMAKE_BINARY_DIR})
+affctx_library(affctx_train train affctx_model affctx_layers affctx_datasets affctx_autograd affctx_core ${OpenCV_LIBS}
+               MPI::MPI_C)
+affctx_library(affctx_eval eval affctx_model affctx_layers affctx_datasets affctx_core ${OpenCV_LIBS}
+               nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+affctx_library(affctx_robot robot affctx_model affctx_datasets affctx_core Eigen3::Eigen Ceres::ceres ${OpenCV_LIBS}
+               yaml-cpp nlohmann_json::nlohmann_json)
+affctx_library(affctx_planning planning affctx_robot affctx_pddl affctx_model affctx_layers affctx_datasets affctx_core
+               Eigen3::Eigen nlohmann_json::nlohmann_json)
+# The shipped PDDL domain is compiled into the planning library (planning/affordance.pddl stays the file people read
+# and other planners take), as the generated header planning/affordance_domain_text.h in the build tree.
+set(affctx_domain_file ${CMAKE_SOURCE_DIR}/planning/affordance.pddl)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${affctx_domain_file})
 file(READ ${affctx_domain_file} AFFCTX_DOMAIN_TEXT)
-file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/arm/pddl/affordance_domain_text.h
-     CONTENT "// Generated by CMake from arm/pddl/affordance.pddl: edit that file.\n#pragma once\nconstexpr const char* kAffordanceDomainText = R\"PDDL(@AFFCTX_DOMAIN_TEXT@)PDDL\";\n"
+file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/planning/affordance_domain_text.h
+     CONTENT "// Generated by CMake from planning/affordance.pddl: edit that file.\n#pragma once\nconstexpr const char* kAffordanceDomainText = R\"PDDL(@AFFCTX_DOMAIN_TEXT@)PDDL\";\n"
      @ONLY)
+target_include_directories(affctx_planning PUBLIC ${CMAKE_BINARY_DIR})
+affctx_library(affctx_trials trials affctx_planning affctx_robot affctx_synth affctx_sim affctx_eval affctx_model
+               affctx_layers affctx_datasets affctx_core Eigen3::Eigen ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 # The paper's published numbers travel with the binary: copied next to it and installed with it.
 set(AFFCTX_DATA_DIR "${CMAKE_INSTALL_PREFIX}/share/affctx")
@@ -103,8 +110,9 @@ install(DIRECTORY ${CMAKE_SOURCE_DIR}/eval/data DESTINATION share/affctx)
 
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp)
 add_executable(affctx ${app_sources})
-target_link_libraries(affctx PRIVATE affctx_train affctx_eval affctx_arm affctx_datasets affctx_layers
-                      CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(affctx PRIVATE affctx_trials affctx_planning affctx_robot affctx_eval affctx_train affctx_synth
+                      affctx_model affctx_layers affctx_datasets affctx_sim affctx_autograd affctx_core
+                      CLI11::CLI11 nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 target_compile_definitions(affctx PRIVATE AFFCTX_VERSION="${PROJECT_VERSION}"
                            AFFCTX_INSTALLED_DATA_DIR="${AFFCTX_DATA_DIR}")
 install(TARGETS affctx RUNTIME DESTINATION bin)

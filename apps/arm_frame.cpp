@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "datasets/json_file.h"
+#include "core/json_file.h"
 #include "eval/prediction_io.h"
 
 namespace affctx::apps {

@@ -7,9 +7,9 @@
 
 #include <Eigen/Core>
 
-#include "arm/act.h"
+#include "robot/act.h"
 #include "datasets/frame_io.h"
-#include "train/predictor.h"
+#include "model/predictor.h"
 
 namespace affctx::apps {
 

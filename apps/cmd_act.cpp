@@ -1,6 +1,6 @@
 // affctx act --run R --rgb F.jpg [--depth F.png] --do grasp|contain|support|pound|cut|scoop [--target x,y,z]
 //            [--destination x,y,z] [--arm configs/arm/panda.yaml] [--scene F_scene.json] [--out DIR]
-// One frame through the whole chain (arm/act.h): inference, geometry, the primitive, IK along its Cartesian path,
+// One frame through the whole chain (robot/act.h): inference, geometry, the primitive, IK along its Cartesian path,
 // the simulated arm running it. Writes DIR/trajectory.jsonl (for a real driver), DIR/act.png, DIR/act.json and the
 // inference's files; exits non-zero when the frame has no suitable detection or the motion cannot be planned.
 #include <chrono>
@@ -13,13 +13,13 @@
 
 #include "apps/arm_frame.h"
 #include "apps/command.h"
-#include "arm/act.h"
-#include "arm/driver.h"
-#include "datasets/atomic_file.h"
+#include "robot/act.h"
+#include "robot/driver.h"
+#include "core/atomic_file.h"
 #include "datasets/frame_io.h"
 #include "datasets/umd_format.h"
 #include "eval/prediction_io.h"
-#include "train/predictor.h"
+#include "model/predictor.h"
 
 namespace affctx::apps {
 namespace {

@@ -1,4 +1,6 @@
 // `affctx bench network`: times the whole AffContext network of a config on a synthetic scene (no dataset):
+
+#include "core/statistics.h"
 // one training iteration (forward_train + backward + SGD step) and one inference pass, as the median of N runs
 // after a warm-up, with the forward time and FLOPs of each part (backbone, RPN, detection head, mask branch) and
 // the time spent in the non-network target code, and the process's peak memory after each phase.
@@ -21,9 +23,9 @@
 #include "autograd/flops.h"
 #include "datasets/preprocess.h"
 #include "layers/affcontext.h"
-#include "train/experiment.h"
+#include "model/experiment.h"
 #include "train/memory.h"
-#include "train/pretrained.h"
+#include "model/pretrained.h"
 #include "train/sgd.h"
 
 namespace affctx::apps {
@@ -41,13 +43,6 @@ struct Options {
   int threads = 2;
   bool json = false;
 };
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // CPU seconds of the whole process (all threads): on a shared machine it shows the work apart from the waiting.
 double process_cpu_seconds() {

@@ -1,4 +1,6 @@
 // `affctx bench ops`: times the engine's heavy ops (conv2d, conv_transpose2d, matmul) forward and backward at the
+
+#include "core/statistics.h"
 // shapes VGG-16 and the mask branch run, as the median of repeated runs after a warm-up. scripts/compare_torch.py
 // reads the --json output and runs the same cases in PyTorch.
 #include <omp.h>
@@ -91,12 +93,6 @@ double process_cpu_seconds() {
   timespec ts;
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 struct Options {

@@ -1,5 +1,5 @@
 // `affctx calibrate --pairs F.json [--out result.json] [--arm arm.yaml] [--loss huber|cauchy|none] ...`: eye-to-hand
-// calibration of a fixed camera against the arm from observed marker poses (arm/calibration.h); prints both
+// calibration of a fixed camera against the arm from observed marker poses (robot/calibration.h); prints both
 // transforms and the per-pair residual statistics, and writes them as JSON with --out.
 #include <iomanip>
 #include <iostream>
@@ -7,8 +7,8 @@
 #include <optional>
 
 #include "apps/command.h"
-#include "arm/calibration.h"
-#include "arm/calibration_io.h"
+#include "robot/calibration.h"
+#include "robot/calibration_io.h"
 
 namespace affctx::apps {
 namespace {

@@ -5,7 +5,7 @@
 
 #include "apps/command.h"
 #include "eval/evaluate.h"
-#include "train/predictor.h"
+#include "model/predictor.h"
 
 namespace affctx::apps {
 namespace {

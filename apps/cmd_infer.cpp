@@ -10,7 +10,7 @@
 #include "datasets/frame_io.h"
 #include "datasets/umd_format.h"
 #include "eval/prediction_io.h"
-#include "train/predictor.h"
+#include "model/predictor.h"
 
 namespace affctx::apps {
 namespace {

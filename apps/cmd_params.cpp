@@ -5,7 +5,7 @@
 
 #include "apps/command.h"
 #include "layers/affcontext.h"
-#include "train/experiment.h"
+#include "model/experiment.h"
 
 namespace affctx::apps {
 namespace {

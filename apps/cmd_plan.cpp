@@ -17,13 +17,13 @@
 
 #include "apps/arm_frame.h"
 #include "apps/command.h"
-#include "arm/association.h"
-#include "arm/kinematics.h"
-#include "arm/plan_execution.h"
-#include "arm/state_keeper.h"
-#include "arm/symbolic_scene.h"
-#include "arm/task_planning.h"
-#include "datasets/atomic_file.h"
+#include "planning/association.h"
+#include "robot/kinematics.h"
+#include "planning/plan_execution.h"
+#include "planning/state_keeper.h"
+#include "planning/symbolic_scene.h"
+#include "planning/task_planning.h"
+#include "core/atomic_file.h"
 #include "eval/prediction_io.h"
 
 namespace affctx::apps {

@@ -1,10 +1,10 @@
-// `affctx synth`: writes a synthetic dataset in the UMD part-affordance format (see datasets/synth.h).
+// `affctx synth`: writes a synthetic dataset in the UMD part-affordance format (see synth/synth.h).
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "apps/command.h"
-#include "datasets/synth.h"
+#include "synth/synth.h"
 
 namespace {
 

@@ -13,8 +13,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "apps/command.h"
-#include "arm/trial_checks.h"
-#include "datasets/atomic_file.h"
+#include "trials/trial_checks.h"
+#include "core/atomic_file.h"
 #include "datasets/frame_io.h"
 #include "eval/prediction_io.h"
 #include "sim/tabletop.h"
@@ -163,7 +163,7 @@ affctx::apps::Registration reg(
         }
         for (const auto& p : scene.props)
           std::cout << "prop " << p.instance << " " << p.name << " at " << point(p.world_from_prop.translation())
-                    << " m, " << affctx::sim::labels::kNames[p.prop.task_affordance] << " target "
+                    << " m, " << affctx::affordance_names()[p.prop.task_affordance] << " target "
                     << point(p.target_world) << " m\n";
         std::cout << "wrote " << (dir / stem).string() << "_{rgb.jpg,depth.png,label.png,instance.png,scene.json} ("
                   << w << "x" << h << ")" << (args->truth ? ", " + stem + "_truth/ and " + stem + "_classes.json" : "")

@@ -1,12 +1,12 @@
 // affctx targets --run R [--side test|train] [--limit N] [--arm F.yaml] [--out F.json]
 // How far the grasp and place targets computed from a run's predictions lie from the truth, over a rendered
-// dataset's frames (arm/target_check.h): a markdown table on stdout, the numbers in JSON with --out.
+// dataset's frames (trials/target_check.h): a markdown table on stdout, the numbers in JSON with --out.
 #include <iostream>
 #include <memory>
 
 #include "apps/command.h"
-#include "arm/target_check.h"
-#include "datasets/atomic_file.h"
+#include "trials/target_check.h"
+#include "core/atomic_file.h"
 
 namespace affctx::apps {
 namespace {

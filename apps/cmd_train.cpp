@@ -113,7 +113,7 @@ Registration train_command("train", "Train an AffContext variant from a YAML con
   sub.add_option("--stop-after", args->stop_after, "stop with a checkpoint after N iterations of this invocation");
   sub.add_option("--ranks", args->ranks,
                  "data-parallel ranks on this machine: starts mpirun -np N (one thread each unless OMP_NUM_THREADS "
-                 "says otherwise); the effective batch is N x solver.ims_per_batch (README: Training on every core)")
+                 "says otherwise); the effective batch is N x solver.ims_per_batch (docs/design/training.md)")
       ->check(CLI::Range(1, 4096));
   sub.callback([args] {
     if (args->ranks > 1 && !train::launched_by_mpi()) exec_mpirun(*args);

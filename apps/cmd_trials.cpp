@@ -1,4 +1,4 @@
-// affctx trials: the paper's manipulation trials on rendered table-tops with the simulated arm (arm/trials.h).
+// affctx trials: the paper's manipulation trials on rendered table-tops with the simulated arm (trials/trials.h).
 //   affctx trials --run [NAME=]R [--baseline-run [NAME=]R2 ...] [--ground-truth] [--detector-run D]
 //                 --scenario seen|multiple|unseen|task|pddl|all [--trials 10] [--seed S] [--out DIR]
 // Every method runs on the same scenes. Prints the tables (Perc / Plan / Act per object and method, the paper's
@@ -13,11 +13,11 @@
 
 #include "apps/command.h"
 #include "apps/data_dir.h"
-#include "arm/trial_report.h"
-#include "arm/trials.h"
-#include "datasets/atomic_file.h"
+#include "trials/trial_report.h"
+#include "trials/trials.h"
+#include "core/atomic_file.h"
 #include "datasets/frame_io.h"
-#include "train/progress.h"
+#include "core/progress.h"
 
 namespace affctx::apps {
 namespace {

@@ -1,5 +1,5 @@
 // affctx weights import --from FILE [--format auto|caffe|keras|torchvision] --config C.yaml --out W.h5 [--set k=v]:
-// ImageNet VGG-16 weights (train/pretrained.h) for the network of a config, written as an affctx weights file that
+// ImageNet VGG-16 weights (model/pretrained.h) for the network of a config, written as an affctx weights file that
 // holds the imported tensors under our names (only those: the rest of the network keeps its initialisation when
 // model.pretrained: W.h5 loads it). Prints the import report and writes it beside W.h5 (W.import.txt).
 #include <iostream>
@@ -7,11 +7,11 @@
 #include <set>
 
 #include "apps/command.h"
-#include "datasets/atomic_file.h"
+#include "core/atomic_file.h"
 #include "layers/affcontext.h"
-#include "train/experiment.h"
-#include "train/pretrained.h"
-#include "train/weights_io.h"
+#include "model/experiment.h"
+#include "model/pretrained.h"
+#include "model/weights_io.h"
 
 namespace affctx::apps {
 namespace {

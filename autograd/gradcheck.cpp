@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "autograd/random.h"
+#include "core/random.h"
 
 namespace affctx {
 namespace {

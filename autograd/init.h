@@ -2,7 +2,7 @@
 // for a weight [out, in, kh, kw]: fan_in = in*kh*kw, fan_out = out*kh*kw.
 #pragma once
 
-#include "autograd/random.h"
+#include "core/random.h"
 #include "autograd/tensor.h"
 
 namespace affctx::init {

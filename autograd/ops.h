@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "autograd/random.h"
+#include "core/random.h"
 #include "autograd/variable.h"
 
 namespace affctx {

@@ -1,8 +1,8 @@
-# AffContext on the REAL UMD part-affordance dataset, on CPUs, from ImageNet VGG-16 weights (README: Starting from
+# AffContext on the REAL UMD part-affordance dataset, on CPUs, from ImageNet VGG-16 weights (docs/design/pretrained.md: Starting from
 # ImageNet weights). What to run with the real data and the authors' VGG_ILSVRC_16_layers.caffemodel (or a Keras
 # or converted torchvision file): VGG-16 at width 1 with the imported conv1_1..conv5_3, conv1 and conv2 frozen as
 # in the paper, no normalisation layers, and an input and heads small enough that one training iteration takes
-# at most 2 s on a 2-core machine (measured with `affctx bench network`; README has the numbers). The paper's
+# at most 2 s on a 2-core machine (measured with `affctx bench network`; docs/benchmarks/network.md has the numbers). The paper's
 # solver (lr 0.001, momentum 0.9, weight decay 0.0005, steps of 10); the paper's variant switches (AffContext).
 # Departures from the paper, all for the CPU: 256x192 inputs instead of 600 px (anchors 16-128 px, as a UMD tool
 # is 25-100 px long at this size), 16 RoIs per image instead of 36, fc6/fc7 1024 wide instead of 4096 (so they
@@ -36,7 +36,7 @@ model:
   deconv1: [4, 2, 1]            # 7 -> 14 (the attention map)
   deconv2: [4, 2, 1]            # 14 -> 28
   deconv3: [4, 2, 1]            # 28 -> 56 (the mask)
-  mask_deconv: full             # as measured (README); grouped, the public code's form, costs less
+  mask_deconv: full             # as measured (docs/benchmarks/network.md); grouped, the public code's form, costs less
   attention: true
   attribute: true
   mask_loss: ce

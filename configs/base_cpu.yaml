@@ -15,7 +15,7 @@
 #           13 minutes on the two ranks of a 2-core machine (3 epochs, the earlier default: 0.451 -> 0.625 at seed 1);
 #           conv1 and conv2 train (lr_mult 1; the paper freezes them, for ImageNet weights the CPU configs lack);
 #           lr_scaling none: on N ranks the rate stays 0.01 (base_paper: linear, N x lr).
-#   eval:   a second pass zoomed 2x onto the top detection (eval.zoom 2). README: 0.289 -> 0.466 on the novel
+#   eval:   a second pass zoomed 2x onto the top detection (eval.zoom 2). docs/history.md: 0.289 -> 0.466 on the novel
 #           categories from the zoom at seed 1.
 base: base_paper.yaml
 data:
@@ -51,7 +51,7 @@ solver:
   clip_grad_norm: 20
   lr_scaling: none              # 2 ranks keep lr 0.01 at the batch of 2: 0.457 +- 0.031 over seeds 1-4 against one
                                 # rank's 0.416 +- 0.051 at 3 epochs, 0.594 +- 0.025 against 0.519 +- 0.044 at 5;
-                                # linear (0.02) fell to 0.264 +- 0.038 (README: Training on every core)
+                                # linear (0.02) fell to 0.264 +- 0.038 (docs/history.md)
   lr_mult:                      # from scratch, conv1 and conv2 must learn too
     backbone.conv1_*: 1
     backbone.conv2_*: 1

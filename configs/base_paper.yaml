@@ -88,7 +88,7 @@ solver:
   weight_decay: 0.0005
   epochs: 5
   iterations: 0                 # > 0: train this many iterations (of base_batch images) instead of `epochs`
-  # Data parallelism (README: Training on every core): each iteration takes ims_per_batch images on every rank,
+  # Data parallelism (docs/design/training.md): each iteration takes ims_per_batch images on every rank,
   # an effective batch of ranks x ims_per_batch; lr is the rate for base_batch images and lr_scaling: linear
   # multiplies it by effective batch / base_batch (Goyal et al. 2017; none: keep lr). iterations and
   # warmup_iterations count iterations of base_batch images, so the config means the same training at any rank count.
@@ -101,7 +101,7 @@ solver:
   clip_grad_norm: 0             # 0: off
   ema_decay: 0                  # > 0: weights.h5 is an exponential moving average of the weights (0: last iterate, the paper)
   bias_lr_mult: 2               # Caffe convention of the public code: biases learn twice as fast, no decay
-  # Name rules (train/name_rules.h): a dotted-name prefix whose components may hold * and ?, the most specific
+  # Name rules (model/name_rules.h): a dotted-name prefix whose components may hold * and ?, the most specific
   # rule deciding; a rule that matches no parameter is an error. `affctx params --config C` prints what each touches.
   lr_mult:                      # 0 freezes: the paper and its code freeze conv1 and conv2
     backbone.conv1_*: 0         # backbone.conv1_1, conv1_2 (weight and bias)

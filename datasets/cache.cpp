@@ -19,7 +19,7 @@
 
 #include <hdf5.h>
 
-#include "datasets/atomic_file.h"
+#include "core/atomic_file.h"
 #include "datasets/hdf5_lock.h"
 
 namespace affctx::datasets {

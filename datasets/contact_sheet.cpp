@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "datasets/atomic_file.h"
+#include "core/atomic_file.h"
 #include "datasets/umd_format.h"
 
 namespace affctx::datasets {

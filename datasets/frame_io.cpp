@@ -4,7 +4,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "datasets/atomic_file.h"
+#include "core/atomic_file.h"
 #include "datasets/mat_io.h"
 
 namespace affctx::datasets {

@@ -8,7 +8,7 @@
 
 #include <matio.h>
 
-#include "datasets/atomic_file.h"
+#include "core/atomic_file.h"
 #include "datasets/hdf5_lock.h"
 
 namespace affctx::datasets {

@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-#include "autograd/random.h"
+#include "core/random.h"
 #include "datasets/umd_dataset.h"
 
 namespace affctx::datasets {

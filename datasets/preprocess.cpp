@@ -1,7 +1,5 @@
 #include "datasets/preprocess.h"
 
-#include "sim/scene.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -15,12 +13,6 @@
 
 namespace affctx::datasets {
 
-CameraIntrinsics scale_intrinsics(const CameraIntrinsics& k, int from_w, int from_h, int to_w, int to_h) {
-  if (from_w < 1 || from_h < 1 || to_w < 1 || to_h < 1)
-    throw std::invalid_argument("scale_intrinsics: image sizes must be at least 1x1");
-  const sim::CameraIntrinsics resized = sim::CameraIntrinsics{k.fx, k.fy, k.cx, k.cy, from_w, from_h}.resized(to_w, to_h);
-  return {resized.fx, resized.fy, resized.cx, resized.cy};
-}
 
 
 DepthMode parse_depth_mode(const std::string& text) {
@@ -209,22 +201,31 @@ bool ransac_hypothesis(const SampleGrid& grid, const std::vector<int>& remaining
 
 }  // namespace
 
+struct PlaneCandidates::Fit {
+  SampleGrid grid;
+  std::vector<Plane> planes;                    // largest first
+  std::vector<std::vector<int>> plane_inliers;  // each plane's samples at the full band, ascending
+};
+
 double height_above(const SupportPlane& plane, const CameraIntrinsics& k, int u, int v, double z_mm) {
   return plane.normal.dot(back_project(k, u, v, z_mm)) + plane.offset_mm;
 }
 
-SupportPlane fit_support_plane(const cv::Mat& depth_mm, const CameraIntrinsics& k, const cv::Rect* roi) {
-  if (depth_mm.type() != CV_32F) throw std::invalid_argument("fit_support_plane: depth must be CV_32F millimetres");
+PlaneCandidates find_planes(const cv::Mat& depth_mm, const CameraIntrinsics& k) {
+  if (depth_mm.type() != CV_32F) throw std::invalid_argument("find_planes: depth must be CV_32F millimetres");
   if (!(k.fx > 0) || !(k.fy > 0) || !std::isfinite(k.fx) || !std::isfinite(k.fy) || !std::isfinite(k.cx) ||
       !std::isfinite(k.cy))
-    throw std::invalid_argument("fit_support_plane: the focal lengths must be > 0 and the intrinsics finite");
-  if (roi && (roi->width <= 0 || roi->height <= 0))
-    throw std::invalid_argument("fit_support_plane: the region of interest is empty");
-  const SampleGrid grid = sample_grid(depth_mm, k);
+    throw std::invalid_argument("find_planes: the focal lengths must be > 0 and the intrinsics finite");
+  PlaneCandidates out;
+  out.intrinsics = k;
+  out.size = depth_mm.size();
+  auto fit = std::make_shared<PlaneCandidates::Fit>();
+  out.fit = fit;
+  fit->grid = sample_grid(depth_mm, k);
+  const SampleGrid& grid = fit->grid;
   const std::vector<Sample>& samples = grid.samples;
-  SupportPlane support;
   const int total = static_cast<int>(samples.size());
-  if (total < kMinSamples) return support;
+  if (total < kMinSamples) return out;
   const int min_inliers = std::max(kMinSamples, static_cast<int>(std::ceil(kMinPlaneShare * total)));
 
   // Planes one after the other, largest first. A hypothesis is refitted on its inliers until they stop changing
@@ -236,8 +237,8 @@ SupportPlane fit_support_plane(const cv::Mat& depth_mm, const CameraIntrinsics& 
   std::vector<int> remaining(samples.size());
   for (int i = 0; i < total; ++i) remaining[i] = i;
   std::vector<uint8_t> taken(samples.size(), 0);
-  std::vector<Plane> planes;
-  std::vector<std::vector<int>> plane_inliers;
+  std::vector<Plane>& planes = fit->planes;
+  std::vector<std::vector<int>>& plane_inliers = fit->plane_inliers;
   while (static_cast<int>(planes.size()) < kMaxPlanes && static_cast<int>(remaining.size()) >= min_inliers) {
     Plane plane;
     if (!ransac_hypothesis(grid, remaining, taken, rng, &plane)) break;
@@ -254,6 +255,19 @@ SupportPlane fit_support_plane(const cv::Mat& depth_mm, const CameraIntrinsics& 
     planes.push_back(plane);
     plane_inliers.push_back(std::move(inliers));
   }
+  return out;
+}
+
+SupportPlane choose_support(const PlaneCandidates& candidates, const cv::Rect* roi) {
+  if (roi && (roi->width <= 0 || roi->height <= 0))
+    throw std::invalid_argument("choose_support: the region of interest is empty");
+  SupportPlane support;
+  if (!candidates.fit) return support;
+  const SampleGrid& grid = candidates.fit->grid;
+  const std::vector<Sample>& samples = grid.samples;
+  const std::vector<Plane>& planes = candidates.fit->planes;
+  const std::vector<std::vector<int>>& plane_inliers = candidates.fit->plane_inliers;
+  const int total = static_cast<int>(samples.size());
   support.candidates = static_cast<int>(planes.size());
 
   // No gravity direction is known in camera coordinates, so "the plane the object stands on" cannot be "the
@@ -263,8 +277,8 @@ SupportPlane fit_support_plane(const cv::Mat& depth_mm, const CameraIntrinsics& 
   // table and the wall around a turntable box hold several times its top's samples, farther out; with a Gaussian
   // of a quarter of the width the table wins on most such frames. A plane seen edge-on (nearly along the line of
   // sight: the side of a box, a row of samples) is never a support.
-  const double centre_u = roi ? roi->x + (roi->width - 1) / 2.0 : (depth_mm.cols - 1) / 2.0;
-  const double centre_v = roi ? roi->y + (roi->height - 1) / 2.0 : (depth_mm.rows - 1) / 2.0;
+  const double centre_u = roi ? roi->x + (roi->width - 1) / 2.0 : (candidates.size.width - 1) / 2.0;
+  const double centre_v = roi ? roi->y + (roi->height - 1) / 2.0 : (candidates.size.height - 1) / 2.0;
   struct Near {
     double distance2;
     int sample, plane;
@@ -315,7 +329,14 @@ SupportPlane fit_support_plane(const cv::Mat& depth_mm, const CameraIntrinsics& 
   return support;
 }
 
-cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options, bool* table_found) {
+SupportPlane fit_support_plane(const cv::Mat& depth_mm, const CameraIntrinsics& k, const cv::Rect* roi) {
+  if (roi && (roi->width <= 0 || roi->height <= 0))
+    throw std::invalid_argument("fit_support_plane: the region of interest is empty");
+  return choose_support(find_planes(depth_mm, k), roi);
+}
+
+cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options, bool* table_found,
+                        PlaneCandidates* planes) {
   if (depth.type() != CV_16U && depth.type() != CV_32F)
     throw std::invalid_argument("normalize_depth: depth must be CV_16U or CV_32F");
   cv::Mat mm;
@@ -325,7 +346,9 @@ cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options, 
     if (!(options.table_max_height_mm > 0.f))
       throw std::invalid_argument("normalize_depth: the table height range must be > 0 mm (got " +
                                   std::to_string(options.table_max_height_mm) + ")");
-    const SupportPlane plane = fit_support_plane(mm, options.intrinsics);
+    const PlaneCandidates candidates = find_planes(mm, options.intrinsics);
+    if (planes) *planes = candidates;
+    const SupportPlane plane = choose_support(candidates);
     const double per_mm = 255.0 / options.table_max_height_mm;
     cv::Mat out(mm.size(), CV_32F, cv::Scalar(0));
     if (!plane.found()) {
@@ -381,10 +404,10 @@ cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options, 
 }
 
 cv::Mat make_rgbd_input(const cv::Mat& bgr, const cv::Mat& depth, const PreprocessOptions& options,
-                        bool* table_found) {
+                        bool* table_found, PlaneCandidates* planes) {
   if (bgr.type() != CV_8UC3) throw std::invalid_argument("make_rgbd_input: colour must be CV_8UC3");
   if (bgr.size() != depth.size()) throw std::invalid_argument("make_rgbd_input: colour and depth sizes differ");
-  const cv::Mat depth_255 = normalize_depth(depth, options, table_found);
+  const cv::Mat depth_255 = normalize_depth(depth, options, table_found, planes);
   cv::Mat out(bgr.size(), CV_32FC3);
   for (int r = 0; r < bgr.rows; ++r) {
     const cv::Vec3b* in_row = bgr.ptr<cv::Vec3b>(r);

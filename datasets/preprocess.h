@@ -8,12 +8,14 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "autograd/tensor.h"
+#include "core/camera_intrinsics.h"
 
 namespace affctx::datasets {
 
@@ -30,14 +32,6 @@ std::string depth_mode_name(DepthMode mode);
 // Pinhole intrinsics of the depth camera in pixels, at the depth map's own resolution. Pixel (u, v) is the integer
 // column and row index, and its centre is the point (u, v): cx = 319.5 is the centre of a 640-wide image (no
 // half-pixel offset is added anywhere). The defaults are the Kinect's at 640x480.
-struct CameraIntrinsics {
-  double fx = 525, fy = 525, cx = 319.5, cy = 239.5;
-};
-
-// The intrinsics of the same view resized from from_w x from_h to to_w x to_h pixels (pixel centres stay centres:
-// cx' = (cx + 0.5) * to_w / from_w - 0.5). Throws std::invalid_argument on a size < 1.
-CameraIntrinsics scale_intrinsics(const CameraIntrinsics& k, int from_w, int from_h, int to_w, int to_h);
-
 struct PreprocessOptions {
   int shorter_side = 600;  // public code: 600
   int max_side = 1000;     // public code: 1000
@@ -72,6 +66,18 @@ struct SupportPlane {
 // empty roi.
 SupportPlane fit_support_plane(const cv::Mat& depth_mm, const CameraIntrinsics& k, const cv::Rect* roi = nullptr);
 
+// fit_support_plane in two steps, so a frame's planes are found once and the support under each object in it is
+// chosen from them: find_planes is the RANSAC (the expensive part), choose_support the vote around `roi` (nullptr:
+// the image centre). choose_support(find_planes(d, k), roi) == fit_support_plane(d, k, roi).
+struct PlaneCandidates {
+  CameraIntrinsics intrinsics;  // that back-projected the depth
+  cv::Size size;                // of the depth map
+  struct Fit;                   // the sample grid, the planes and their inliers (preprocess.cpp)
+  std::shared_ptr<const Fit> fit;
+};
+PlaneCandidates find_planes(const cv::Mat& depth_mm, const CameraIntrinsics& k);
+SupportPlane choose_support(const PlaneCandidates& candidates, const cv::Rect* roi = nullptr);
+
 // Signed distance (mm) of pixel (u, v) at depth z_mm from the plane, positive on the camera's side.
 double height_above(const SupportPlane& plane, const CameraIntrinsics& k, int u, int v, double z_mm);
 
@@ -86,12 +92,14 @@ constexpr float kRedMean = 122.77f;
 // 255 / table_max_height_mm and clamped (below the plane: 0); a frame without a support plane maps to all 0, as if
 // no depth were valid.
 // Throws std::invalid_argument on another type, a fixed range that is empty or a table height that is not > 0.
-// A non-null `table_found` is set to whether table mode found its support plane (always true in the other modes).
-cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options, bool* table_found = nullptr);
+// A non-null `table_found` is set to whether table mode found its support plane (always true in the other modes);
+// a non-null `planes` gets table mode's plane candidates (left as it is in the other modes), for the arm's geometry.
+cv::Mat normalize_depth(const cv::Mat& depth, const PreprocessOptions& options, bool* table_found = nullptr,
+                        PlaneCandidates* planes = nullptr);
 
 // bgr: CV_8UC3 HxW, depth as above -> CV_32FC3 HxW with channels (depth - 144, G - 115.95, R - 122.77).
 cv::Mat make_rgbd_input(const cv::Mat& bgr, const cv::Mat& depth, const PreprocessOptions& options,
-                        bool* table_found = nullptr);
+                        bool* table_found = nullptr, PlaneCandidates* planes = nullptr);
 
 // The factor that maps a width x height image to the configured size (shorter side, capped longer side).
 float resize_scale(int width, int height, const PreprocessOptions& options);

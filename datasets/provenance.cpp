@@ -4,7 +4,7 @@
 
 #include <map>
 
-#include "datasets/atomic_file.h"
+#include "core/atomic_file.h"
 #include "datasets/umd_format.h"
 
 namespace affctx::datasets {

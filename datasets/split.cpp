@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "autograd/random.h"
+#include "core/random.h"
 #include "datasets/umd_format.h"
 
 namespace affctx::datasets {

@@ -1,6 +1,7 @@
-// The UMD part-affordance dataset's vocabulary and on-disk layout (Myers et al. 2015), shared by datasets/, eval/
-// and arm/: the 7 affordances in id order, their overlay colours, the 17 tool categories with their affordance
-// sets, the paper's novel-category split, and the file names of one frame. Nothing here touches the disk.
+// The UMD part-affordance dataset's categories and on-disk layout (Myers et al. 2015), shared by datasets/, eval/
+// and robot/: the 17 tool categories with their affordance sets (the affordance vocabulary itself is
+// core/affordance.h), the paper's novel-category split, and the file names of one frame. Nothing here touches the
+// disk.
 #pragma once
 
 #include <array>
@@ -8,37 +9,17 @@
 #include <string>
 #include <vector>
 
+#include "core/affordance.h"
+
 namespace affctx::datasets {
 
 // Affordance ids as stored in label.mat (0 = background) and, minus one, as the index into attribute vectors and
 // label_rank.mat's third dimension.
-enum Affordance : int {
-  kBackground = 0,
-  kGrasp = 1,
-  kCut = 2,
-  kScoop = 3,
-  kContain = 4,
-  kPound = 5,
-  kSupport = 6,
-  kWrapGrasp = 7,
-};
-constexpr int kNumAffordances = 7;  // without background
-constexpr int kNumLabels = 8;       // with background
 
 // The real dataset's frame size; the loader checks it unless told otherwise.
 constexpr int kUmdWidth = 640;
 constexpr int kUmdHeight = 480;
 
-// "background", "grasp", ..., "wrap-grasp", indexed by label id 0..7.
-const std::array<std::string, kNumLabels>& affordance_names();
-// The same as keys for JSON, CSV and tables ("wrap_grasp"), indexed by label id 0..7.
-const std::array<std::string, kNumLabels>& affordance_keys();
-// Label id of an affordance name ("wrap-grasp" -> 7); throws std::invalid_argument for an unknown name.
-int affordance_id(const std::string& name);
-
-// Overlay colours of the paper's figures, RGB, indexed by label id (background is black and never drawn).
-using Rgb = std::array<uint8_t, 3>;
-const std::array<Rgb, kNumLabels>& affordance_colours_rgb();
 
 // One tool category: its name, the affordances its parts carry (label ids, ascending) and the number of frames
 // of the real dataset (for tables that compare against the paper).

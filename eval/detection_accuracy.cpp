@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "datasets/atomic_file.h"
+#include "core/atomic_file.h"
 #include "layers/boxes.h"
 
 namespace affctx::eval {

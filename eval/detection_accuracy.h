@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "datasets/umd_format.h"
-#include "train/predictor.h"
+#include "model/predictor.h"
 
 namespace affctx::eval {
 

@@ -19,7 +19,7 @@
 #include "datasets/umd_dataset.h"
 #include "eval/detection_accuracy.h"
 #include "eval/report.h"
-#include "train/progress.h"
+#include "core/progress.h"
 
 namespace affctx::eval {
 namespace {

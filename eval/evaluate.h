@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "train/predictor.h"
+#include "model/predictor.h"
 
 namespace affctx::eval {
 

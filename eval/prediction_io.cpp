@@ -9,9 +9,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "datasets/atomic_file.h"
+#include "core/atomic_file.h"
 #include "datasets/frame_io.h"
-#include "datasets/json_file.h"
+#include "core/json_file.h"
 #include "datasets/umd_format.h"
 #include "eval/protocol.h"
 #include "eval/report.h"

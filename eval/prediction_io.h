@@ -18,7 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
-#include "train/predictor.h"
+#include "model/predictor.h"
 
 namespace affctx::eval {
 

@@ -82,7 +82,7 @@ const std::array<std::string_view, kNumAffordances>& affordance_names() {
   // Views of the dataset vocabulary (datasets/umd_format.h), without its background entry.
   static const std::array<std::string_view, kNumAffordances> names = [] {
     std::array<std::string_view, kNumAffordances> n;
-    for (int a = 1; a <= kNumAffordances; ++a) n[a - 1] = datasets::affordance_names()[a];
+    for (int a = 1; a <= kNumAffordances; ++a) n[a - 1] = affctx::affordance_names()[a];
     return n;
   }();
   return names;
@@ -91,7 +91,7 @@ const std::array<std::string_view, kNumAffordances>& affordance_names() {
 const std::array<std::string_view, kNumAffordances>& affordance_keys() {
   static const std::array<std::string_view, kNumAffordances> keys = [] {
     std::array<std::string_view, kNumAffordances> k;
-    for (int a = 1; a <= kNumAffordances; ++a) k[a - 1] = datasets::affordance_keys()[a];
+    for (int a = 1; a <= kNumAffordances; ++a) k[a - 1] = affctx::affordance_keys()[a];
     return k;
   }();
   return keys;

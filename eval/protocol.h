@@ -1,4 +1,4 @@
-// The two evaluation protocols of docs/evaluation.md over a test side: the per-affordance weighted F-measure of
+// The two evaluation protocols of docs/design/evaluation.md over a test side: the per-affordance weighted F-measure of
 // the predicted label map, and the ranked weighted F-measure of the continuous affordance probability maps.
 #pragma once
 
@@ -14,7 +14,6 @@
 
 namespace affctx::eval {
 
-inline constexpr int kNumAffordances = datasets::kNumAffordances;  // ids 1..7; 0 is background
 inline constexpr int kNumRanks = 9;        // R in the reference code
 
 using AffordanceScores = std::array<std::optional<double>, kNumAffordances>;  // index a - 1; empty = no score

@@ -1,6 +1,6 @@
 #include "eval/report.h"
 
-#include "datasets/atomic_file.h"
+#include "core/atomic_file.h"
 #include "datasets/label_overlay.h"
 #include "datasets/provenance.h"
 #include "datasets/umd_format.h"
@@ -74,7 +74,7 @@ const std::array<cv::Vec3b, kNumAffordances + 1>& affordance_colours_bgr() {
   static const std::array<cv::Vec3b, kNumAffordances + 1> colours = [] {
     std::array<cv::Vec3b, kNumAffordances + 1> bgr;
     for (size_t id = 0; id < bgr.size(); ++id) {
-      const datasets::Rgb& c = datasets::affordance_colours_rgb()[id];
+      const Rgb& c = affctx::affordance_colours_rgb()[id];
       bgr[id] = cv::Vec3b(c[2], c[1], c[0]);
     }
     return bgr;

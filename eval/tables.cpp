@@ -2,7 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "datasets/csv_file.h"
+#include "core/csv_file.h"
+#include "core/table_text.h"
 #include "datasets/provenance.h"
 
 #include <algorithm>
@@ -25,14 +26,6 @@ struct Layout {
   std::vector<std::string> notes;  // note i belongs to our row marked [i + 1]
 };
 
-std::string latex_escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '_' || c == '&' || c == '%' || c == '#' || c == '$') out += '\\';
-    out += c;
-  }
-  return out;
-}
 
 std::string to_markdown(const Layout& t) {
   std::ostringstream md;

@@ -1,5 +1,5 @@
 // The weighted F-measure WFb of Margolin, Zelnik-Manor and Tal ("How to evaluate foreground maps?", CVPR 2014),
-// computed as the reference MATLAB code does, step by step as in docs/evaluation.md, all arithmetic in double.
+// computed as the reference MATLAB code does, step by step as in docs/design/evaluation.md, all arithmetic in double.
 #pragma once
 
 #include <opencv2/core.hpp>

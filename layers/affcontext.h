@@ -17,13 +17,12 @@
 #include "layers/affcontext_config.h"
 #include "layers/boxes.h"
 #include "layers/detection_head.h"
+#include "core/affordance.h"
 #include "layers/mask_branch.h"
 #include "layers/rpn_head.h"
 #include "layers/vgg16.h"
 
 namespace affctx {
-
-constexpr int kNumAffordances = 7;
 
 // One training image's ground truth, at the network's input resolution.
 struct GroundTruth {

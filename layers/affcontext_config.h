@@ -1,5 +1,5 @@
 // The numbers that define an AffContext network: sizes, variant switches, sampling and loss weights.
-// Defaults are the paper's / the public Caffe code's (shared/docs/affcontext.md in the design notes); the CPU-scale
+// Defaults are the paper's / the public Caffe code's (docs/design/configs.md); the CPU-scale
 // configs in configs/*_cpu.yaml shrink widths and sizes. train/experiment reads these from YAML, so every field
 // here has a key of the same name under `model:`.
 #pragma once

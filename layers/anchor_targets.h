@@ -10,7 +10,7 @@
 
 #include <vector>
 
-#include "autograd/random.h"
+#include "core/random.h"
 #include "autograd/tensor.h"
 #include "layers/boxes.h"
 

@@ -3,7 +3,7 @@
 
 #include <vector>
 
-#include "autograd/random.h"
+#include "core/random.h"
 
 namespace affctx {
 

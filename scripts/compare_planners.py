@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Cross-checks affctx's built-in planner against Fast Downward and VAL, when a user has them.
 
-Writes random problems for the shipped domain (arm/pddl/affordance.pddl): n objects (tools that grasp and cut,
+Writes random problems for the shipped domain (planning/affordance.pddl): n objects (tools that grasp and cut,
 pound or scoop; containers; supports), props (a peg, a string, beans), some objects already in or on others (as a
 state keeper leaves them), and a goal of two to four clauses, some with existential variables. Each problem is
 planned by `affctx plan --domain --problem` (optimal A* and greedy); with Fast Downward on PATH (fast-downward.py

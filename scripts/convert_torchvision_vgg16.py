@@ -8,7 +8,7 @@ Needs Debian's python3-torch and python3-h5py (scripts/install_deps.sh --python)
 state-dict entry (features.0.weight ... classifier.6.bias) is written as it is, float32, under its own name, with
 the root attribute affctx_source = "torchvision_vgg16". The change of input convention (RGB in [0, 1] with
 ImageNet mean/std -> our BGR-order, mean-subtracted 0..255 input with depth in channel 0) is made by affctx itself
-(train/vgg16_torchvision.cpp), where it is tested. Accepts a state dict, a dict holding one under "state_dict", or
+(model/vgg16_torchvision.cpp), where it is tested. Accepts a state dict, a dict holding one under "state_dict", or
 a pickled torchvision model.
 """
 import sys

@@ -10,7 +10,7 @@ for arg in "$@"; do
   if [ "$arg" = "--python" ]; then extra+=(python3-torch python3-h5py); else extra+=("$arg"); fi
 done
 
-# libprotobuf-dev and protobuf-compiler: reading Caffe .caffemodel weights (train/proto/caffe_weights.proto).
+# libprotobuf-dev and protobuf-compiler: reading Caffe .caffemodel weights (model/proto/caffe_weights.proto).
 # libopenmpi-dev and openmpi-bin: data-parallel training over MPI (train/distributed.h, mpirun).
 packages=(g++ make cmake pkg-config git ca-certificates
           libeigen3-dev libopencv-dev libhdf5-dev libmatio-dev libceres-dev libsuitesparse-dev

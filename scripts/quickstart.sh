@@ -19,7 +19,7 @@ step() { printf '\n== %s\n' "$*"; }
 # too, a 2-thread team waits on its descheduled half (measured here: 7 images/s on one thread, 2.7 on two).
 # Training runs one rank per core (affctx train --ranks N, one thread each: 1.4-1.6x the images/s of one rank on
 # this 2-vCPU machine; over seeds 1-4 of the 5-epoch default 0.594 +- 0.025 against one rank's 0.519 +- 0.044;
-# README: Training on every core); evaluation predicts one frame per core (eval --workers, the default).
+# docs/benchmarks/training_ranks.md); evaluation predicts one frame per core (eval --workers, the default).
 # AFFCTX_RANKS=1: one process.
 threads="${OMP_NUM_THREADS:-1}"
 ranks="${AFFCTX_RANKS:-$(nproc 2>/dev/null || echo 1)}"

@@ -359,7 +359,7 @@ def random_boxes(torch, gen, count, width, height, around=None):
 
 
 def name_rule_matches(pattern, name):
-    """train/name_rules.h's rule: a dotted-name prefix whose components may hold * and ?; ** spans components."""
+    """model/name_rules.h's rule: a dotted-name prefix whose components may hold * and ?; ** spans components."""
     import fnmatch
 
     def match(p, n):
@@ -377,7 +377,7 @@ def name_rule_specificity(pattern):
 
 
 def sgd_groups(model, solver):
-    """torch.optim.SGD groups of train/experiment.cpp's parameter_rules: lr_mult by the most specific name rule (0
+    """torch.optim.SGD groups of model/experiment.cpp's parameter_rules: lr_mult by the most specific name rule (0
     freezes), biases at bias_lr_mult times their group's rate without weight decay unless decay_mult says."""
     rules = solver.get("lr_mult", {}) or {}
     decay_rules = solver.get("decay_mult", {}) or {}

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "autograd/random.h"
+#include "core/random.h"
 #include "sim/shape.h"
 
 namespace affctx::sim {

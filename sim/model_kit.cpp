@@ -109,7 +109,7 @@ ToolPart part(std::string name, Shape shape, Pose pose, int affordance, std::arr
 ToolPart round_handle(Rng& rng, double length, double radius, double z, const Material& m) {
   const double taper = u(rng, 0.8, 1.1);
   return part("handle", round_cone(Vec3(-length + radius, 0, z), Vec3(-radius * 0.5, 0, z), radius * taper, radius),
-              Pose::Identity(), labels::kGrasp, kHandleRanks, m);
+              Pose::Identity(), kGrasp, kHandleRanks, m);
 }
 
 ToolPart flat_handle(double length, double width, double neck, double thickness, double z, const Material& m) {
@@ -122,7 +122,7 @@ ToolPart flat_handle(double length, double width, double neck, double thickness,
   outline.emplace_back(0.0, -neck / 2);
   outline.emplace_back(0.0, neck / 2);
   std::reverse(outline.begin(), outline.end());
-  return part("handle", prism(outline, thickness), at(Vec3(0, 0, z)), labels::kGrasp, kHandleRanks, m);
+  return part("handle", prism(outline, thickness), at(Vec3(0, 0, z)), kGrasp, kHandleRanks, m);
 }
 
 std::vector<Vec2> leaf_outline(double length, double width, double neck, double point) {

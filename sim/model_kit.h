@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-#include "autograd/random.h"
+#include "core/random.h"
 #include "sim/tool_model.h"
 
 namespace affctx::sim::kit {
@@ -29,15 +29,15 @@ inline std::array<uint8_t, 7> ranks_of(int primary, std::initializer_list<std::p
   return ranks;
 }
 
-inline const std::array<uint8_t, 7> kHandleRanks = ranks_of(labels::kGrasp, {{labels::kWrapGrasp, 2}});
-inline const std::array<uint8_t, 7> kLoopRanks = ranks_of(labels::kGrasp, {{labels::kWrapGrasp, 3}});
-inline const std::array<uint8_t, 7> kBladeRanks = ranks_of(labels::kCut, {{labels::kSupport, 2}});
-inline const std::array<uint8_t, 7> kScoopRanks = ranks_of(labels::kScoop, {{labels::kContain, 2}});
-inline const std::array<uint8_t, 7> kPoundRanks = ranks_of(labels::kPound, {{labels::kSupport, 2}});
-inline const std::array<uint8_t, 7> kSupportRanks = ranks_of(labels::kSupport, {{labels::kScoop, 2}});
-inline const std::array<uint8_t, 7> kContainRanks = ranks_of(labels::kContain, {{labels::kScoop, 2}});
-inline const std::array<uint8_t, 7> kWallRanks = ranks_of(labels::kWrapGrasp, {{labels::kGrasp, 2}});
-inline const std::array<uint8_t, 7> kRimRanks = ranks_of(labels::kContain, {{labels::kWrapGrasp, 2}});
+inline const std::array<uint8_t, 7> kHandleRanks = ranks_of(kGrasp, {{kWrapGrasp, 2}});
+inline const std::array<uint8_t, 7> kLoopRanks = ranks_of(kGrasp, {{kWrapGrasp, 3}});
+inline const std::array<uint8_t, 7> kBladeRanks = ranks_of(kCut, {{kSupport, 2}});
+inline const std::array<uint8_t, 7> kScoopRanks = ranks_of(kScoop, {{kContain, 2}});
+inline const std::array<uint8_t, 7> kPoundRanks = ranks_of(kPound, {{kSupport, 2}});
+inline const std::array<uint8_t, 7> kSupportRanks = ranks_of(kSupport, {{kScoop, 2}});
+inline const std::array<uint8_t, 7> kContainRanks = ranks_of(kContain, {{kScoop, 2}});
+inline const std::array<uint8_t, 7> kWallRanks = ranks_of(kWrapGrasp, {{kGrasp, 2}});
+inline const std::array<uint8_t, 7> kRimRanks = ranks_of(kContain, {{kWrapGrasp, 2}});
 
 inline double u(Rng& rng, double lo, double hi) { return rng.uniform(lo, hi); }
 

@@ -7,7 +7,7 @@
 #include <optional>
 #include <vector>
 
-#include "autograd/random.h"
+#include "core/random.h"
 #include "sim/shape.h"
 
 namespace affctx::sim {

@@ -50,7 +50,7 @@ void build_peg(PropModel& p, Rng& rng) {
   p.model.parts.push_back(prop_part("peg", cylinder(peg_r, peg_length / 2, 0.001), at(Vec3(0, 0, floor + peg_length / 2)),
                                     rng.bernoulli(0.5) ? plastic(rng) : wood(rng)));
   p.target = Vec3(0, 0, floor + peg_length);
-  p.task_affordance = labels::kPound;
+  p.task_affordance = kPound;
 }
 
 void build_string(PropModel& p, Rng& rng) {
@@ -68,7 +68,7 @@ void build_string(PropModel& p, Rng& rng) {
                                     Pose::Identity(),
                                     matte(rng, rng.bernoulli(0.5) ? srgb(230, 225, 210) : srgb(200, 40, 40), 1300)));
   p.target = Vec3(0, 0, string_z);
-  p.task_affordance = labels::kCut;
+  p.task_affordance = kCut;
 }
 
 // A heap of beans as a sandpile: beans dropped around the centre onto a grid of columns a bean wide, each rolling
@@ -133,7 +133,7 @@ void build_beans(PropModel& p, Rng& rng) {
     q.z() -= d;
   }
   p.target = q;
-  p.task_affordance = labels::kScoop;
+  p.task_affordance = kScoop;
 }
 
 }  // namespace

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "autograd/random.h"
+#include "core/random.h"
 #include "sim/tool_model.h"
 
 namespace affctx::sim {

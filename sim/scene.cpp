@@ -76,19 +76,6 @@ Solid cylinder_solid(std::string name, const Vec3& centre, double radius, double
 
 }  // namespace
 
-CameraIntrinsics CameraIntrinsics::resized(int new_width, int new_height) const {
-  CameraIntrinsics k = *this;
-  const double sx = static_cast<double>(new_width) / width, sy = static_cast<double>(new_height) / height;
-  // Pixel centres at integer coordinates: the image's centre (width - 1) / 2 maps to (new_width - 1) / 2.
-  k.fx = fx * sx;
-  k.fy = fy * sy;
-  k.cx = (cx + 0.5) * sx - 0.5;
-  k.cy = (cy + 0.5) * sy - 0.5;
-  k.width = new_width;
-  k.height = new_height;
-  return k;
-}
-
 Scene make_scene(const ToolModel& tool, const std::string& tool_name, const SceneOptions& options, Rng& rng) {
   Scene scene;
   scene.tool_name = tool_name;

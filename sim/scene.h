@@ -12,7 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "autograd/random.h"
+#include "core/camera_intrinsics.h"
+#include "core/random.h"
 #include "sim/tool_model.h"
 
 namespace affctx::sim {
@@ -22,14 +23,7 @@ struct Range {
   double draw(Rng& rng) const { return lo == hi ? lo : rng.uniform(lo, hi); }
 };
 
-struct CameraIntrinsics {
-  double fx = 525, fy = 525, cx = 319.5, cy = 239.5;  // Kinect v1 at 640x480
-  int width = 640, height = 480;
-  // The same camera at another resolution (the focal lengths and centre scale with the image).
-  CameraIntrinsics resized(int new_width, int new_height) const;
-};
-
-// What `affctx synth` randomises, with its defaults (README: "The 3D synthetic world"). Every range is drawn
+// What `affctx synth` randomises, with its defaults (docs/design/synthetic_world.md). Every range is drawn
 // uniformly, per tool (the scene) unless it says per frame.
 struct SceneOptions {
   CameraIntrinsics intrinsics;

@@ -31,37 +31,16 @@ nlohmann::json solid_size(const Solid& s) {
 
 }  // namespace
 
-nlohmann::json vec3_to_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
-
-nlohmann::json pose_to_json(const Pose& pose) {
-  nlohmann::json rows = nlohmann::json::array();
-  const Eigen::Matrix4d m = pose.matrix();
-  for (int r = 0; r < 4; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
-  return rows;
-}
-
-Pose pose_from_json(const nlohmann::json& j) {
-  if (!j.is_array() || j.size() != 4) throw std::invalid_argument("pose: expected a 4x4 array of rows");
-  Eigen::Matrix4d m;
-  for (int r = 0; r < 4; ++r) {
-    if (!j[r].is_array() || j[r].size() != 4) throw std::invalid_argument("pose: expected a 4x4 array of rows");
-    for (int c = 0; c < 4; ++c) m(r, c) = j[r][c].get<double>();
-  }
-  Pose p = Pose::Identity();
-  p.matrix() = m;
-  return p;
-}
-
 nlohmann::json tool_part_json(const ToolPart& p, const Pose& world_from_tool) {
   nlohmann::json part = {{"name", p.name},
-                         {"affordance", labels::kNames[p.affordance]},
+                         {"affordance", affordance_names()[p.affordance]},
                          {"affordance_id", p.affordance},
                          {"ranks", std::vector<int>(p.ranks.begin(), p.ranks.end())},
                          {"tool_from_part", pose_to_json(p.pose)},
                          {"world_from_part", pose_to_json(world_from_tool * p.pose)},
                          {"geometry", shape_to_json(p.shape)}};
   if (p.outside_affordance != 0) {
-    part["outside_affordance"] = labels::kNames[p.outside_affordance];
+    part["outside_affordance"] = affordance_names()[p.outside_affordance];
     part["outside_affordance_id"] = p.outside_affordance;
     part["outside_ranks"] = std::vector<int>(p.outside_ranks.begin(), p.outside_ranks.end());
   }

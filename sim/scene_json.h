@@ -21,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/pose.h"
 #include "sim/scene.h"
 
 namespace affctx::sim {
@@ -35,10 +36,6 @@ void set_camera_json(nlohmann::json& j, const CameraIntrinsics& k, const Pose& w
 // world_from_part, geometry.
 nlohmann::json tool_part_json(const ToolPart& part, const Pose& world_from_tool);
 
-// [x, y, z].
-nlohmann::json vec3_to_json(const Vec3& v);
-// A 4x4 row-major pose as JSON and back (throws std::invalid_argument on another shape).
-nlohmann::json pose_to_json(const Pose& pose);
-Pose pose_from_json(const nlohmann::json& j);
+// Points and poses are written by core/pose.h (vec3_to_json, pose_to_json).
 
 }  // namespace affctx::sim

@@ -71,7 +71,7 @@ json tabletop_json(const TabletopScene& scene) {
   for (const TabletopObject& o : scene.objects) {
     json regions = json::array();
     for (const AffordanceRegion& r : affordance_regions(o.model, o.world_from_object, 0.003))
-      regions.push_back({{"affordance", labels::kNames[r.affordance]},
+      regions.push_back({{"affordance", affordance_names()[r.affordance]},
                          {"affordance_id", r.affordance},
                          {"points", r.points.size()},
                          {"centroid", vec3_to_json(r.centroid)},
@@ -97,7 +97,7 @@ json tabletop_json(const TabletopScene& scene) {
     props.push_back({{"name", p.name},
                      {"instance", p.instance},
                      {"kind", p.prop.kind},
-                     {"task_affordance", labels::kNames[p.prop.task_affordance]},
+                     {"task_affordance", affordance_names()[p.prop.task_affordance]},
                      {"task_affordance_id", p.prop.task_affordance},
                      {"world_from_prop", pose_to_json(p.world_from_prop)},
                      {"target", vec3_to_json(p.target_world)},

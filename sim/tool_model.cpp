@@ -10,7 +10,6 @@ namespace affctx::sim {
 
 namespace {
 
-using namespace labels;
 using namespace kit;
 
 // A knife blade along +x from the origin: a straight spine at +y, the edge curving up to the tip.

@@ -13,17 +13,12 @@
 #include <string>
 #include <vector>
 
-#include "autograd/random.h"
+#include "core/affordance.h"
+#include "core/random.h"
 #include "sim/shape.h"
 
 namespace affctx::sim {
 
-// UMD label ids (the order of datasets/umd_format.h, which sim/ does not include: datasets/ uses sim/; a
-// static_assert in datasets/synth.cpp keeps the two equal).
-namespace labels {
-constexpr int kGrasp = 1, kCut = 2, kScoop = 3, kContain = 4, kPound = 5, kSupport = 6, kWrapGrasp = 7;
-constexpr const char* kNames[8] = {"background", "grasp", "cut", "scoop", "contain", "pound", "support", "wrap-grasp"};
-}  // namespace labels
 
 enum class Texture { kPlain, kNoise, kWoodGrain, kBrushed, kStripes };
 

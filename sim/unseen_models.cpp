@@ -11,7 +11,6 @@ namespace affctx::sim {
 
 namespace {
 
-using namespace labels;
 using namespace kit;
 
 // Ranks of the unseen objects' parts (their own affordance first, secondary uses as UMD's rank tables do).

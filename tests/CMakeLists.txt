@@ -15,39 +15,44 @@ function(affctx_test folder)
   gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()
 
+affctx_test(core affctx_core)
+affctx_test(pddl affctx_pddl)
 affctx_test(autograd affctx_autograd)
 affctx_test(layers affctx_layers)
 affctx_test(sim affctx_sim)
-affctx_test(datasets affctx_datasets)
-affctx_test(train affctx_train affctx_datasets affctx_eval)
-if(TARGET test_train)  # the command tests run the built `affctx train`
-  add_dependencies(test_train affctx)
-endif()
-affctx_test(eval affctx_eval affctx_train)
-if(TARGET test_eval)  # the command tests run the built `affctx wfb` and `affctx tables`
-  add_dependencies(test_eval affctx)
-endif()
-affctx_test(arm affctx_arm affctx_eval)
+# Tests that need frames make them with synth/ (tests/train/tiny_run.h: a tiny synthetic dataset).
+affctx_test(datasets affctx_datasets affctx_synth)
+affctx_test(synth affctx_synth)
+affctx_test(model affctx_model affctx_train affctx_synth)
+affctx_test(train affctx_train affctx_eval affctx_synth)
+affctx_test(eval affctx_eval affctx_train affctx_synth)
+affctx_test(robot affctx_robot)
+affctx_test(planning affctx_planning)
+affctx_test(trials affctx_trials affctx_synth)
+# The command-line tests run the built `affctx`.
+affctx_test(apps affctx_trials affctx_train affctx_eval affctx_synth)
+foreach(folder model eval robot trials apps)
+  if(TARGET test_${folder})
+    add_dependencies(test_${folder} affctx)
+  endif()
+endforeach()
 
 # Data-parallel training: one program run as a whole under mpirun on two ranks (its own main starts MPI).
 add_executable(test_distributed ${CMAKE_CURRENT_SOURCE_DIR}/distributed/test_distributed.cpp)
-target_link_libraries(test_distributed PRIVATE affctx_train affctx_datasets GTest::gtest)
+target_link_libraries(test_distributed PRIVATE affctx_train affctx_synth GTest::gtest)
 target_compile_definitions(test_distributed PRIVATE AFFCTX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_test(NAME distributed.two_ranks
          COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe $<TARGET_FILE:test_distributed>)
 # Open MPI refuses root without these (CI runs as root); --oversubscribe: a loaded or one-core machine still runs it.
 set_tests_properties(distributed.two_ranks PROPERTIES TIMEOUT 600 PROCESSORS 2
                      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
-# The README's cluster launch (a hostfile, --bind-to none) with this machine as the one node.
+# The cluster launch of docs/design/training.md (a hostfile, --bind-to none) with this machine as the one node.
 add_test(NAME distributed.hostfile
          COMMAND ${MPIEXEC_EXECUTABLE} --hostfile ${CMAKE_CURRENT_SOURCE_DIR}/distributed/localhost.hosts
                  ${MPIEXEC_NUMPROC_FLAG} 2 --bind-to none $<TARGET_FILE:test_distributed>
                  --gtest_filter=DataParallel.TwoRanksOfOneImageEqualOneProcessOfTwoImages:GradientAverager.*)
 set_tests_properties(distributed.hostfile PROPERTIES TIMEOUT 600 PROCESSORS 2
                      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
-if(TARGET test_arm)  # the command tests run the built `affctx act`
-  add_dependencies(test_arm affctx)
-endif()
 
 if(AFFCTX_BUILD_BENCHMARKS)
   find_package(benchmark QUIET)
@@ -56,7 +61,7 @@ if(AFFCTX_BUILD_BENCHMARKS)
   foreach(src ${bench_sources})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE affctx_eval affctx_train affctx_layers affctx_arm benchmark::benchmark)
+    target_link_libraries(${name} PRIVATE affctx_trials affctx_eval affctx_train affctx_synth benchmark::benchmark)
     target_compile_definitions(${name} PRIVATE AFFCTX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   endforeach()
 endif()

@@ -59,7 +59,7 @@ DistributedSession::DistributedSession() {
   if (already) return;  // an outer session owns it
   // A rank waiting in a collective for a slower rank gives up its core (sched_yield) instead of spinning on it, so
   // that the rank's own decoding thread (niced by the training loop) runs in that wait. mpirun's or the user's
-  // setting, when there is one, wins. Measured in README "Training on every core".
+  // setting, when there is one, wins. Measured in docs/benchmarks/training_ranks.md.
   ::setenv("OMPI_MCA_mpi_yield_when_idle", "1", /*overwrite=*/0);
   int provided = 0;
   check(MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");

@@ -4,8 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "datasets/atomic_file.h"
-#include "datasets/csv_file.h"
+#include "core/atomic_file.h"
+#include "core/csv_file.h"
 
 namespace affctx {
 namespace train {

@@ -9,7 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "datasets/atomic_file.h"
+#include "core/atomic_file.h"
 
 namespace affctx {
 namespace train {

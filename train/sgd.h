@@ -12,18 +12,10 @@
 #include <vector>
 
 #include "layers/module.h"
+#include "model/name_rules.h"
 
 namespace affctx {
 namespace train {
-
-// Applies to a parameter whose name equals `prefix` or starts with `prefix` + "." ("backbone.conv1" matches
-// "backbone.conv1.weight" but not "backbone.conv10.weight"). An empty prefix matches everything. When several rules
-// match, the longest prefix wins.
-struct ParamGroupRule {
-  std::string prefix;
-  float lr_mult = 1.0f;
-  float decay_mult = 1.0f;
-};
 
 struct SgdOptions {
   float momentum = 0.9f;

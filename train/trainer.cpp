@@ -11,17 +11,18 @@
 #include "autograd/ops.h"
 #include "datasets/prefetch.h"
 #include "layers/affcontext.h"
-#include "datasets/atomic_file.h"
-#include "train/checkpoint.h"
+#include "core/atomic_file.h"
+#include "model/checkpoint.h"
 #include "train/loss_log.h"
 #include "train/loss_plot.h"
 #include "train/lr_schedule.h"
 #include "train/memory.h"
-#include "train/pretrained.h"
-#include "train/progress.h"
+#include "model/pretrained.h"
+#include "core/progress.h"
 #include "train/signals.h"
+#include "train/sgd.h"
 #include "train/weight_average.h"
-#include "train/weights_io.h"
+#include "model/weights_io.h"
 
 namespace affctx::train {
 namespace {
@@ -248,7 +249,7 @@ void Trainer::start() {
       s.log << "warning: " << random_frozen.size() << " frozen parameters (lr_mult 0) were not loaded from "
             << "pretrained weights and stay at their random initialisation for the whole run (frozen random filters):";
       for (const std::string& name : random_frozen) s.log << " " << name;
-      s.log << (ex.pretrained.empty() ? std::string("; set model.pretrained (README: Starting from ImageNet weights) or "
+      s.log << (ex.pretrained.empty() ? std::string("; set model.pretrained (docs/design/pretrained.md) or "
                                                     "lr_mult 1 for them\n")
                                       : "; " + ex.pretrained.string() + " has no tensor for them\n");
     }

@@ -21,7 +21,7 @@
 #include "datasets/prefetch.h"
 #include "datasets/umd_dataset.h"
 #include "train/distributed.h"
-#include "train/experiment.h"
+#include "model/experiment.h"
 
 namespace affctx::train {
 

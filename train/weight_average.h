@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "layers/module.h"
-#include "train/weights_io.h"
+#include "model/weights_io.h"
 
 namespace affctx::train {
 

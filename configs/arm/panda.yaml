@@ -1,5 +1,5 @@
-# The Franka Emika Panda with the Franka hand, for arm/ (read by affctx::arm::load_arm_model; every key of `arm:`
-# is optional and defaults to these same values, see arm/arm_model.h). Metres and radians; base frame z up.
+# The Franka Emika Panda with the Franka hand, for robot/ (read by affctx::arm::load_arm_model; every key of `arm:`
+# is optional and defaults to these same values, see robot/arm_model.h). Metres and radians; base frame z up.
 # Sources: Franka's control-parameter documentation (modified / Craig DH: frame i = RotX(alpha) TransX(a)
 # RotZ(q_i + theta_offset) TransZ(d) after frame i-1), Peter Corke's Robotics Toolbox model models.DH.Panda (tool).
 arm:

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "autograd/random.h"
+#include "core/random.h"
 #include "autograd/tensor.h"
 
 namespace affctx::reference {

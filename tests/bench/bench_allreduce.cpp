@@ -18,7 +18,7 @@
 
 #include "layers/affcontext.h"
 #include "train/distributed.h"
-#include "train/experiment.h"
+#include "model/experiment.h"
 #include "train/sgd.h"
 
 using namespace affctx;
@@ -27,7 +27,7 @@ namespace {
 
 struct Case {
   std::string config;
-  double compute_seconds;  // one image's forward + backward + step on one node, measured before (README)
+  double compute_seconds;  // one image's forward + backward + step on one node, measured before (docs/benchmarks/network.md)
   double epoch_images;     // images per epoch of the real UMD category split's training side
   std::string compute_note;
 };
@@ -63,11 +63,11 @@ int main(int argc, char** argv) {
     }
   }
   if (cases.empty()) {
-    // README: the paper config's iteration (VGG-16, 800x600, mask 244) took 258 s on this 2-core machine; the
+    // docs/benchmarks/network.md: the paper config's iteration (VGG-16, 800x600, mask 244) took 258 s on this 2-core machine; the
     // real-UMD CPU config's 1.3 s with one thread. The category split's training side: 20,874 frames, x2 flips
     // (the paper), x2 again with the CPU config's zoom.
-    cases.push_back({AFFCTX_SOURCE_DIR "/configs/affcontext.yaml", 258, 20874 * 2, "README, 2 threads"});
-    cases.push_back({AFFCTX_SOURCE_DIR "/configs/affcontext_umd_cpu.yaml", 1.3, 20874 * 4, "README, 1 thread"});
+    cases.push_back({AFFCTX_SOURCE_DIR "/configs/affcontext.yaml", 258, 20874 * 2, "docs/benchmarks/network.md, 2 threads"});
+    cases.push_back({AFFCTX_SOURCE_DIR "/configs/affcontext_umd_cpu.yaml", 1.3, 20874 * 4, "docs/benchmarks/network.md, 1 thread"});
   }
   if (comm.is_root())
     std::cout << "bench_allreduce: " << comm.size() << " rank(s), " << repeats << " repeats, median\n\n";

@@ -11,7 +11,7 @@
 
 #include "datasets/prefetch.h"
 #include "datasets/umd_dataset.h"
-#include "train/experiment.h"
+#include "model/experiment.h"
 
 using namespace affctx;
 

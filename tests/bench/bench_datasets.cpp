@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "datasets/synth.h"
+#include "synth/synth.h"
 #include "datasets/umd_dataset.h"
 
 namespace {

@@ -1,4 +1,4 @@
-// Speed of arm/ik.h on the Panda: full IK solves of random reachable poses (FK of uniform in-limit joint angles),
+// Speed of robot/ik.h on the Panda: full IK solves of random reachable poses (FK of uniform in-limit joint angles),
 // seeded from the ready pose as a caller without a guess would, with the median, 90th percentile and success
 // rate over the pose set as counters; and one evaluation of the residual with its Jacobian, analytic (what the
 // solver uses) against Ceres autodiff of the same residual, to justify the analytic one.
@@ -11,8 +11,8 @@
 #include <random>
 #include <vector>
 
-#include "arm/ik.h"
-#include "arm/kinematics.h"
+#include "robot/ik.h"
+#include "robot/kinematics.h"
 
 namespace affctx::arm {
 namespace {

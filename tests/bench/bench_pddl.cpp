@@ -9,7 +9,7 @@
 #include <chrono>
 #include <string>
 
-#include "arm/pddl/pddl.h"
+#include "pddl/pddl.h"
 
 namespace affctx::pddl {
 namespace {

@@ -2,7 +2,7 @@
 // and testing (6000/1000) top-N, random scores and small random deltas.
 #include <benchmark/benchmark.h>
 
-#include "autograd/random.h"
+#include "core/random.h"
 #include "layers/anchors.h"
 #include "layers/proposals.h"
 

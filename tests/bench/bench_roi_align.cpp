@@ -2,7 +2,7 @@
 // 36 sampled RoIs in training, up to 1000 proposals at test time, 7 x 7 bins, adaptive sampling.
 #include <benchmark/benchmark.h>
 
-#include "autograd/random.h"
+#include "core/random.h"
 #include "layers/roi_align.h"
 
 namespace affctx {

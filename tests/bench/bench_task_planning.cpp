@@ -1,4 +1,4 @@
-// Speed of the built-in planner on the shipped domain (arm/pddl/affordance.pddl), from the problem text to a
+// Speed of the built-in planner on the shipped domain (planning/affordance.pddl), from the problem text to a
 // validated plan (parse, ground, search, validate), as `affctx plan` runs it:
 //   BM_PaperTask/k      the paper's four compound tasks (k = 1..4; tasks 3 and 4 in their second phase, with the
 //                       kept relations), optimal (A*, h_max). Target: under 100 ms each.
@@ -8,8 +8,8 @@
 // Counters: plan length, expanded states, ground actions.
 #include <benchmark/benchmark.h>
 
-#include "arm/symbolic_scene.h"
-#include "arm/task_planning.h"
+#include "planning/symbolic_scene.h"
+#include "planning/task_planning.h"
 
 namespace affctx::arm {
 namespace {

@@ -14,7 +14,7 @@ namespace affctx::eval {
 namespace {
 
 constexpr int kRows = 480, kCols = 640;
-constexpr int kTestSideImages = 7969;  // the category split's test side (docs/umd.md)
+constexpr int kTestSideImages = 7969;  // the category split's test side (docs/design/datasets.md)
 
 // A tool-like object: an ellipse cut into 7 bands, one per affordance, so every affordance is present; the
 // prediction is the same object moved a few pixels with ragged part boundaries and a few stray blobs.

@@ -9,7 +9,7 @@
 
 #include "datasets/prefetch.h"
 #include "datasets/stats.h"
-#include "datasets/synth.h"
+#include "synth/synth.h"
 #include "temp_dir.h"
 
 namespace affctx::datasets {

@@ -13,7 +13,7 @@
 
 #include "datasets/cache.h"
 #include "datasets/prefetch.h"
-#include "datasets/synth.h"
+#include "synth/synth.h"
 #include "datasets/umd_dataset.h"
 #include "temp_dir.h"
 

@@ -4,7 +4,7 @@
 #include <fstream>
 
 #include "datasets/split.h"
-#include "datasets/synth.h"
+#include "synth/synth.h"
 #include "datasets/umd_dataset.h"
 #include "temp_dir.h"
 

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "datasets/preprocess.h"
-#include "datasets/synth_3d.h"
+#include "synth/synth_3d.h"
 #include "datasets/umd_format.h"
 
 namespace affctx::datasets {

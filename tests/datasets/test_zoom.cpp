@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "datasets/prefetch.h"
-#include "datasets/synth.h"
+#include "synth/synth.h"
 #include "datasets/umd_dataset.h"
 #include "temp_dir.h"
 

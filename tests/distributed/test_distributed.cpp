@@ -11,12 +11,12 @@
 #include <limits>
 #include <sstream>
 
-#include "datasets/synth.h"
-#include "train/checkpoint.h"
+#include "synth/synth.h"
+#include "model/checkpoint.h"
 #include "train/distributed.h"
 #include "train/trainer.h"
-#include "train/weights_io.h"
-#include "../train/tiny_run.h"
+#include "model/weights_io.h"
+#include "tests/train/tiny_run.h"
 
 namespace affctx::train {
 namespace {

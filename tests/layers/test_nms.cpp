@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "autograd/random.h"
+#include "core/random.h"
 #include "layers/nms.h"
 
 namespace affctx {

@@ -1,7 +1,7 @@
 // Proposal layer: decode, clip, min size, top-N, NMS.
 #include <gtest/gtest.h>
 
-#include "autograd/random.h"
+#include "core/random.h"
 #include "layers/anchors.h"
 #include "layers/proposals.h"
 

@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "autograd/gradcheck.h"
-#include "autograd/random.h"
+#include "core/random.h"
 #include "layers/roi_align.h"
 
 namespace affctx {

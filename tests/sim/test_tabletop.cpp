@@ -233,7 +233,7 @@ TEST(UnseenModels, BuildRestStablyAndCarryTheirAffordancesAtRealSizes) {
       EXPECT_EQ(labels, affordances) << what;
       std::set<int> regions;
       for (const AffordanceRegion& r : affordance_regions(tool, Pose::Identity(), 0.003)) {
-        EXPECT_GT(r.points.size(), 5u) << what << " " << labels::kNames[r.affordance];
+        EXPECT_GT(r.points.size(), 5u) << what << " " << affctx::affordance_names()[r.affordance];
         regions.insert(r.affordance);
       }
       EXPECT_EQ(regions, affordances) << what << ": every affordance has surface to show";
@@ -279,7 +279,7 @@ TEST(Props, TargetsAreWhereTheirGeometryIs) {
     EXPECT_NEAR(part_distance(pin, in_slot + side), 0, 1e-9);
     EXPECT_GT(part_distance(block, in_slot + side), 0) << "the peg fits its slot";
     EXPECT_LT(part_distance(block, in_slot + side + Vec3(0.0025, 0, 0)), 0) << "the slot's wall is around the peg";
-    EXPECT_EQ(peg.task_affordance, labels::kPound);
+    EXPECT_EQ(peg.task_affordance, affctx::kPound);
 
     const PropModel string = build_prop("string", rng);
     const ToolPart& cord = part_named(string.model, "string");
@@ -294,7 +294,7 @@ TEST(Props, TargetsAreWhereTheirGeometryIs) {
     ASSERT_EQ(posts.size(), 2u);
     EXPECT_NEAR(string.target.x(), (posts[0] + posts[1]) / 2, 1e-9);
     EXPECT_GT(string.target.z(), 0.05) << "the string is clear of the table";
-    EXPECT_EQ(string.task_affordance, labels::kCut);
+    EXPECT_EQ(string.task_affordance, affctx::kCut);
 
     const PropModel beans = build_prop("beans", rng);
     EXPECT_LT(std::abs(tool_sdf(beans.model, beans.target)), 1e-5) << "on the heap's surface";
@@ -307,7 +307,7 @@ TEST(Props, TargetsAreWhereTheirGeometryIs) {
     EXPECT_LT(beans.model.aabb_max.z(), 0.05);
     EXPECT_LT(std::max(beans.model.aabb_max.x() - beans.model.aabb_min.x(),
                        beans.model.aabb_max.y() - beans.model.aabb_min.y()), 0.12) << "a heap, not a scatter";
-    EXPECT_EQ(beans.task_affordance, labels::kScoop);
+    EXPECT_EQ(beans.task_affordance, affctx::kScoop);
     for (const PropModel* p : {&peg, &string, &beans})
       for (const ToolPart& part : p->model.parts) EXPECT_EQ(part.affordance, 0) << p->kind;
   }

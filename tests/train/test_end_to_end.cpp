@@ -16,7 +16,7 @@
 #include "eval/protocol.h"
 #include "temp_dir.h"
 #include "tiny_run.h"
-#include "train/trained_model.h"
+#include "model/trained_model.h"
 #include "train/trainer.h"
 
 namespace affctx::train {

@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "layers/affcontext.h"
-#include "train/experiment.h"
+#include "model/experiment.h"
 #include "train/sgd.h"
 
 namespace affctx {

@@ -16,10 +16,10 @@
 #include "layers/affcontext.h"
 #include "temp_dir.h"
 #include "tiny_run.h"
-#include "train/checkpoint.h"
+#include "model/checkpoint.h"
 #include "train/memory.h"
 #include "train/trainer.h"
-#include "train/weights_io.h"
+#include "model/weights_io.h"
 
 namespace affctx::train {
 namespace {

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "datasets/synth.h"
-#include "train/experiment.h"
+#include "synth/synth.h"
+#include "model/experiment.h"
 #include "train/loss_log.h"
 
 namespace affctx::train {

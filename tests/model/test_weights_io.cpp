@@ -1,0 +1,132 @@
+// HDF5 weights: layout (checked with the raw HDF5 API, as h5py would see it), round trip, mismatch reports,
+// corrupt files, atomic writes.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include "tests/train/temp_dir.h"
+#include "model/weights_io.h"
+
+namespace affctx {
+namespace train {
+namespace {
+
+Tensor iota(const Shape& shape, float start = 0.0f) {
+  Tensor t(shape);
+  for (int64_t i = 0; i < t.numel(); ++i) t[i] = start + static_cast<float>(i);
+  return t;
+}
+
+WeightsFile sample() {
+  WeightsFile w;
+  w.tensors = {{"backbone.conv3_1.weight", iota({4, 3, 3, 3})}, {"head.bias", iota({4}, 10.0f)},
+               {"scale", Tensor::scalar(2.5f)}};
+  w.optimizer = {{"backbone.conv3_1.weight", iota({4, 3, 3, 3}, -1.0f)}};
+  w.attributes = {{"iteration", "1200"}, {"config", "solver:\n  lr: 0.001\n"}};
+  return w;
+}
+
+TEST(WeightsIo, DatasetsSitAtTheRootNamedWithDotsAsFloat32) {
+  TempDir dir;
+  save_weights(dir / "w.h5", sample());
+  hid_t file = H5Fopen((dir / "w.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  EXPECT_GT(H5Lexists(file, "backbone.conv3_1.weight", H5P_DEFAULT), 0);
+  EXPECT_LE(H5Lexists(file, "backbone", H5P_DEFAULT), 0);  // no groups made from dots
+  hid_t dataset = H5Dopen2(file, "backbone.conv3_1.weight", H5P_DEFAULT);
+  hid_t type = H5Dget_type(dataset);
+  EXPECT_GT(H5Tequal(type, H5T_IEEE_F32LE), 0);
+  hid_t space = H5Dget_space(dataset);
+  hsize_t dims[4] = {0, 0, 0, 0};
+  ASSERT_EQ(H5Sget_simple_extent_ndims(space), 4);
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  EXPECT_EQ(dims[0], 4u);
+  EXPECT_EQ(dims[3], 3u);
+  EXPECT_GT(H5Lexists(file, "optimizer", H5P_DEFAULT), 0);
+  EXPECT_GT(H5Aexists(file, "format_version"), 0);
+  H5Sclose(space);
+  H5Tclose(type);
+  H5Dclose(dataset);
+  H5Fclose(file);
+}
+
+TEST(WeightsIo, RoundTripKeepsValuesShapesStateAndAttributes) {
+  TempDir dir;
+  save_weights(dir / "w.h5", sample());
+  const WeightsFile back = read_weights(dir / "w.h5");
+  ASSERT_EQ(back.tensors.size(), 3u);
+  for (const auto& [name, tensor] : sample().tensors) {
+    auto it = std::find_if(back.tensors.begin(), back.tensors.end(), [&](const auto& e) { return e.first == name; });
+    ASSERT_NE(it, back.tensors.end()) << name;
+    ASSERT_EQ(it->second.shape(), tensor.shape()) << name;
+    for (int64_t i = 0; i < tensor.numel(); ++i) ASSERT_EQ(it->second[i], tensor[i]) << name;
+  }
+  ASSERT_EQ(back.optimizer.size(), 1u);
+  EXPECT_EQ(back.optimizer[0].second[5], 4.0f);
+  EXPECT_EQ(back.attributes.at("iteration"), "1200");
+  EXPECT_EQ(back.attributes.at("config"), "solver:\n  lr: 0.001\n");
+  EXPECT_EQ(back.attributes.at("format_version"), kWeightsFormatVersion);
+}
+
+TEST(WeightsIo, LoadParametersCopiesInPlace) {
+  TempDir dir;
+  save_weights(dir / "w.h5", WeightsFile{{{"a.weight", iota({2, 2}, 7.0f)}}, {}, {}});
+  Variable a(Tensor({2, 2}), true);
+  const float* storage = a.value().data();
+  load_parameters(dir / "w.h5", {{"a.weight", a}});
+  EXPECT_EQ(a.value().data(), storage);
+  EXPECT_EQ(a.value()[3], 10.0f);
+}
+
+TEST(WeightsIo, EveryMismatchIsReportedAtOnceByName) {
+  TempDir dir;
+  save_weights(dir / "w.h5", sample());
+  Variable conv(Tensor({4, 3, 5, 5}), true), missing(Tensor({7}), true), bias(Tensor({4}), true);
+  try {
+    load_parameters(dir / "w.h5", {{"backbone.conv3_1.weight", conv}, {"head.bias", bias}, {"head.weight", missing}});
+    FAIL() << "expected a mismatch";
+  } catch (const WeightsMismatch& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(e.problems().size(), 3u) << message;
+    EXPECT_NE(message.find("w.h5"), std::string::npos) << message;
+    EXPECT_NE(message.find("wrong shape: backbone.conv3_1.weight is [4,3,3,3], expected [4,3,5,5]"),
+              std::string::npos) << message;
+    EXPECT_NE(message.find("missing: head.weight"), std::string::npos) << message;
+    EXPECT_NE(message.find("unexpected: scale"), std::string::npos) << message;
+  }
+  EXPECT_EQ(bias.value()[0], 0.0f);  // nothing is loaded when anything mismatches
+}
+
+TEST(WeightsIo, CorruptMissingAndTruncatedFilesNameTheFile) {
+  TempDir dir;
+  write_text(dir / "garbage.h5", "this is not an HDF5 file at all");
+  EXPECT_NE(error_of<std::runtime_error>([&] { read_weights(dir / "garbage.h5"); }).find("garbage.h5"),
+            std::string::npos);
+  EXPECT_NE(error_of<std::runtime_error>([&] { read_weights(dir / "absent.h5"); }).find("absent.h5"),
+            std::string::npos);
+  save_weights(dir / "full.h5", sample());
+  const std::string bytes = read_text(dir / "full.h5");
+  write_text(dir / "cut.h5", bytes.substr(0, bytes.size() / 2));
+  EXPECT_NE(error_of<std::runtime_error>([&] { read_weights(dir / "cut.h5"); }).find("cut.h5"), std::string::npos);
+}
+
+TEST(WeightsIo, FailedWriteLeavesTheOldFileAndNoTempFile) {
+  TempDir dir;
+  save_weights(dir / "w.h5", sample());
+  const std::string before = read_text(dir / "w.h5");
+  // The duplicate is only found while writing, after the temp file has been created and partly filled.
+  WeightsFile bad{{{"a", iota({3})}, {"a", iota({3})}}, {}, {}};
+  const std::string message = error_of<std::runtime_error>([&] { save_weights(dir / "w.h5", bad); });
+  EXPECT_NE(message.find("duplicate"), std::string::npos) << message;
+  EXPECT_EQ(read_text(dir / "w.h5"), before);
+  int entries = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
+    ++entries;
+    EXPECT_EQ(entry.path().filename(), "w.h5");
+  }
+  EXPECT_EQ(entries, 1);
+  EXPECT_THROW(save_weights(dir / "x.h5", WeightsFile{{{"a/b", iota({1})}}, {}, {}}), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace train
+}  // namespace affctx
