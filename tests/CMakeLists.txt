@@ -26,16 +26,19 @@ affctx_test(synth affctx_synth)
 affctx_test(model affctx_model affctx_train affctx_synth)
 affctx_test(train affctx_train affctx_eval affctx_synth)
 affctx_test(eval affctx_eval affctx_train affctx_synth)
-affctx_test(robot affctx_robot)
+affctx_test(robot affctx_robot affctx_sim)
 affctx_test(planning affctx_planning)
 affctx_test(trials affctx_trials affctx_synth)
 # The command-line tests run the built `affctx`.
-affctx_test(apps affctx_trials affctx_train affctx_eval affctx_synth)
+affctx_test(apps affctx_model affctx_train affctx_eval affctx_synth)
 foreach(folder model eval robot trials apps)
   if(TARGET test_${folder})
     add_dependencies(test_${folder} affctx)
   endif()
 endforeach()
+
+# The layout's rules on the source tree: dependencies point down, link lines are what the files include.
+add_test(NAME layout.folders COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.sh ${CMAKE_SOURCE_DIR})
 
 # Data-parallel training: one program run as a whole under mpirun on two ranks (its own main starts MPI).
 add_executable(test_distributed ${CMAKE_CURRENT_SOURCE_DIR}/distributed/test_distributed.cpp)

@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tests/robot/knife_frame.h"
+#include "tests/apps/knife_frame.h"
 #include "tests/run_affctx.h"
 
 namespace affctx::arm {
