@@ -15,13 +15,6 @@ namespace affctx::arm {
 namespace {
 
 namespace fs = std::filesystem;
-using affctx::kContain;
-using affctx::kCut;
-using affctx::kGrasp;
-using affctx::kPound;
-using affctx::kScoop;
-using affctx::kSupport;
-using affctx::kWrapGrasp;
 
 SceneObject item(const std::string& name, std::initializer_list<int> affordances, const Eigen::Vector3d& at,
                  int detection) {

@@ -18,13 +18,6 @@ namespace affctx::arm {
 namespace {
 
 namespace fs = std::filesystem;
-using affctx::kContain;
-using affctx::kCut;
-using affctx::kGrasp;
-using affctx::kPound;
-using affctx::kScoop;
-using affctx::kSupport;
-using affctx::kWrapGrasp;
 
 const Eigen::Isometry3d kWorldFromBase(Eigen::Translation3d(-0.5, 0, 0));
 
