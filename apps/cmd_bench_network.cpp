@@ -1,6 +1,5 @@
 // `affctx bench network`: times the whole AffContext network of a config on a synthetic scene (no dataset):
 
-#include "core/statistics.h"
 // one training iteration (forward_train + backward + SGD step) and one inference pass, as the median of N runs
 // after a warm-up, with the forward time and FLOPs of each part (backbone, RPN, detection head, mask branch) and
 // the time spent in the non-network target code, and the process's peak memory after each phase.
@@ -21,6 +20,7 @@
 
 #include "apps/command.h"
 #include "autograd/flops.h"
+#include "core/statistics.h"
 #include "datasets/preprocess.h"
 #include "layers/affcontext.h"
 #include "model/experiment.h"

@@ -1,6 +1,5 @@
 // `affctx bench ops`: times the engine's heavy ops (conv2d, conv_transpose2d, matmul) forward and backward at the
 
-#include "core/statistics.h"
 // shapes VGG-16 and the mask branch run, as the median of repeated runs after a warm-up. scripts/compare_torch.py
 // reads the --json output and runs the same cases in PyTorch.
 #include <omp.h>
@@ -17,6 +16,7 @@
 
 #include "apps/command.h"
 #include "autograd/ops.h"
+#include "core/statistics.h"
 
 namespace affctx::apps {
 namespace {

@@ -1,13 +1,13 @@
 #include "robot/affordance_geometry.h"
 
-#include "core/statistics.h"
-
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 #include <Eigen/Eigenvalues>
+
+#include "core/statistics.h"
 
 namespace affctx::arm {
 

@@ -1,8 +1,7 @@
 #include "robot/arm_model.h"
 
-#include "core/yaml_fields.h"
-
 #include "core/rotation.h"
+#include "core/yaml_fields.h"
 
 #include <yaml-cpp/yaml.h>
 

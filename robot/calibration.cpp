@@ -1,8 +1,7 @@
 #include "robot/calibration.h"
 
-#include "core/statistics.h"
-
 #include "core/rotation.h"
+#include "core/statistics.h"
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>

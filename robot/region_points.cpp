@@ -1,11 +1,11 @@
 #include "robot/region_points.h"
 
-#include "core/statistics.h"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "core/statistics.h"
 
 namespace affctx::arm {
 

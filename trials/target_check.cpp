@@ -1,7 +1,5 @@
 #include "trials/target_check.h"
 
-#include "core/statistics.h"
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -13,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/statistics.h"
 #include "trials/scene_truth.h"
 #include "core/json_file.h"
 #include "synth/synth_3d.h"
