@@ -33,7 +33,7 @@ ArmFrame load_arm_frame(const ArmFrameArgs& args, const arm::ActConfig& config, 
   }
   frame.camera_source = scene.empty() ? config_name : scene;
   if (!scene.empty()) {
-    frame.camera = arm::camera_from_scene(datasets::read_json_file(scene, "the scene"), config.act.world_from_base);
+    frame.camera = arm::camera_from_scene(read_json_file(scene, "the scene"), config.act.world_from_base);
   }
   std::cout << "camera: from " << frame.camera_source
             << (scene.empty() ? "" : " (the base placed by act.world_from_base)") << "\n";

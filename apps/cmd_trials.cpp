@@ -110,10 +110,10 @@ void run_trials(const TrialsArgs& args) {
 
   const fs::path out = args.out;
   fs::create_directories(out);
-  train::ProgressOptions po;
+  ProgressOptions po;
   po.total_iterations = static_cast<int64_t>(cases.size()) * args.trials;
   po.log_every = 10;
-  train::Progress progress(std::cout, po);
+  Progress progress(std::cout, po);
   std::vector<arm::TrialResult> results;
   std::string jsonl;
   const auto t0 = std::chrono::steady_clock::now();
@@ -156,7 +156,7 @@ void run_trials(const TrialsArgs& args) {
   write_file_atomically(out / "failures.md", failures);
   std::cout << "\n" << md << "Failures:\n\n" << failures << "\n"
             << results.size() << " trials (" << done << " scenes x " << methods.size() << " method(s)) in "
-            << train::format_duration(seconds) << " -> " << out.string() << "/ (tables.md, tables.tex, failures.md, "
+            << format_duration(seconds) << " -> " << out.string() << "/ (tables.md, tables.tex, failures.md, "
             << "trials.jsonl" << (options.pictures ? ", pictures/" : "") << ")\n";
 }
 

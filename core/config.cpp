@@ -11,7 +11,6 @@
 #include <sstream>
 
 namespace affctx {
-namespace train {
 
 // One value of the resolved tree with the place it came from. Maps keep file order.
 struct ConfigNode {
@@ -543,5 +542,4 @@ template double Config::get<double>(const std::string&, const double&, const std
 template std::string Config::get<std::string>(const std::string&, const std::string&,
                                               const std::vector<std::string>&);
 
-}  // namespace train
 }  // namespace affctx

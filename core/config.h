@@ -20,7 +20,6 @@
 #include <vector>
 
 namespace affctx {
-namespace train {
 
 class ConfigError : public std::runtime_error {
  public:
@@ -74,5 +73,4 @@ class Config {
   std::unique_ptr<ConfigNode> root_;
 };
 
-}  // namespace train
 }  // namespace affctx

@@ -4,7 +4,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace affctx::datasets {
+namespace affctx {
 
 std::vector<std::string> split_csv_line(const std::string& line) {
   std::vector<std::string> fields;
@@ -30,4 +30,4 @@ std::vector<CsvRow> read_csv_rows(const std::filesystem::path& file, const std::
   return rows;
 }
 
-}  // namespace affctx::datasets
+}  // namespace affctx

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace affctx::datasets {
+namespace affctx {
 
 // "a,b,,c" -> {"a", "b", "", "c"}; a trailing comma ends with an empty field.
 std::vector<std::string> split_csv_line(const std::string& line);
@@ -19,4 +19,4 @@ struct CsvRow {
 // std::runtime_error "cannot open <what> <file>" when the file cannot be read.
 std::vector<CsvRow> read_csv_rows(const std::filesystem::path& file, const std::string& what);
 
-}  // namespace affctx::datasets
+}  // namespace affctx

@@ -3,7 +3,7 @@
 #include <fstream>
 #include <stdexcept>
 
-namespace affctx::datasets {
+namespace affctx {
 
 nlohmann::json read_json_file(const std::filesystem::path& file, const std::string& what) {
   std::ifstream in(file);
@@ -15,4 +15,4 @@ nlohmann::json read_json_file(const std::filesystem::path& file, const std::stri
   }
 }
 
-}  // namespace affctx::datasets
+}  // namespace affctx

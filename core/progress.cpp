@@ -10,7 +10,6 @@
 #include <sstream>
 
 namespace affctx {
-namespace train {
 namespace {
 
 bool is_terminal(const std::ostream& out) {
@@ -124,5 +123,4 @@ void Progress::finish() {
   bar_drawn_ = false;
 }
 
-}  // namespace train
 }  // namespace affctx

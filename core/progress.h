@@ -12,7 +12,6 @@
 #include <vector>
 
 namespace affctx {
-namespace train {
 
 enum class ProgressStyle { Auto, Bar, Plain };
 
@@ -57,5 +56,4 @@ class Progress {
 // "1:02:03" / "02:03"
 std::string format_duration(double seconds);
 
-}  // namespace train
 }  // namespace affctx

@@ -135,12 +135,12 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
   if (log)
     *log << "affctx eval: " << info.method << " (" << predictor.weights().string() << ") on " << count << " "
          << info.side << " frames of " << data.root() << " [" << info.data_kind << ", split " << info.split << "]\n";
-  std::unique_ptr<train::Progress> progress;
+  std::unique_ptr<Progress> progress;
   if (log) {
-    train::ProgressOptions progress_options;
+    ProgressOptions progress_options;
     progress_options.total_iterations = static_cast<int64_t>(count);
     progress_options.log_every = 50;
-    progress = std::make_unique<train::Progress>(*log, progress_options);
+    progress = std::make_unique<Progress>(*log, progress_options);
   }
   const bool ranked = ex.model.ranked();
   DetectionAccuracy detection_accuracy;

@@ -91,7 +91,7 @@ train::Prediction read_prediction(const std::filesystem::path& dir, const cv::Si
   const std::filesystem::path json_path = dir / "detections.json", label_path = dir / "label.png";
   if (!std::filesystem::exists(json_path))
     throw std::runtime_error(json_path.string() + ": not found (--inference wants an `affctx infer` folder)");
-  const nlohmann::json j = datasets::read_json_file(json_path, "the detections");
+  const nlohmann::json j = read_json_file(json_path, "the detections");
   train::Prediction prediction;
   prediction.objects = objects_from_json(j, json_path.string());
   prediction.label = cv::imread(label_path.string(), cv::IMREAD_UNCHANGED);

@@ -139,7 +139,7 @@ std::pair<AffordanceScores, std::optional<double>> read_score_table(const nlohma
 
 std::vector<PublishedRow> read_paper_tables(const std::filesystem::path& csv_path) {
   std::vector<PublishedRow> rows;
-  for (const datasets::CsvRow& csv : datasets::read_csv_rows(csv_path, "the published tables")) {
+  for (const CsvRow& csv : read_csv_rows(csv_path, "the published tables")) {
     const std::string& where = csv.where;
     const std::vector<std::string>& f = csv.fields;
     if (static_cast<int>(f.size()) != kPublishedColumns) {

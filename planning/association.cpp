@@ -14,7 +14,7 @@
 namespace affctx::arm {
 
 std::vector<ClassDetection> read_class_detections(const std::filesystem::path& file) {
-  const nlohmann::json j = datasets::read_json_file(file, "the class detections");
+  const nlohmann::json j = read_json_file(file, "the class detections");
   const nlohmann::json& list = j.is_object() && j.contains("detections") ? j["detections"] : j;
   if (!list.is_array())
     throw std::runtime_error(file.string() + ": expected an array of detections or an object with \"detections\"");

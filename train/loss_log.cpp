@@ -35,7 +35,7 @@ LossTable read_loss_log(const std::filesystem::path& path) {
   if (!in) throw std::runtime_error(path.string() + ": cannot open the loss log");
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(path.string() + ": empty loss log (no header)");
-  const std::vector<std::string> header = datasets::split_csv_line(line);
+  const std::vector<std::string> header = split_csv_line(line);
   if (header.size() < 3 || header.front() != "iteration" || header[header.size() - 2] != "lr" ||
       header.back() != "seconds")
     throw std::runtime_error(path.string() + ":1: expected the header iteration,<terms...>,lr,seconds");
@@ -46,7 +46,7 @@ LossTable read_loss_log(const std::filesystem::path& path) {
   while (std::getline(in, line)) {
     ++line_number;
     if (line.empty()) continue;
-    const std::vector<std::string> fields = datasets::split_csv_line(line);
+    const std::vector<std::string> fields = split_csv_line(line);
     // A run killed mid-write can leave a short last row; it is the only malformed row a log may have.
     if (fields.size() != header.size()) {
       if (in.peek() == std::ifstream::traits_type::eof()) break;
@@ -77,7 +77,7 @@ LossLog::LossLog(std::filesystem::path path, std::vector<std::string> terms, std
       throw std::runtime_error(path_.string() + ": cannot resume: its columns \"" + line + "\" differ from \"" +
                                header_for(terms_) + "\"");
     while (std::getline(in, line)) {
-      const std::vector<std::string> fields = datasets::split_csv_line(line);
+      const std::vector<std::string> fields = split_csv_line(line);
       if (fields.size() != terms_.size() + 3) continue;  // a row cut short by the crash
       try {
         if (std::stoll(fields[0]) <= *resume_after) kept += line + "\n";

@@ -84,12 +84,12 @@ TargetCheckReport check_targets(const train::Predictor& predictor, const ActConf
   const datasets::UmdDataset data(data_options);
   const size_t count = options.limit > 0 ? std::min<size_t>(data.size(), static_cast<size_t>(options.limit)) : data.size();
   if (count == 0) throw std::runtime_error("targets: the " + options.side + " side has no frames (" + data.root() + ")");
-  std::unique_ptr<train::Progress> progress;
+  std::unique_ptr<Progress> progress;
   if (options.log) {
-    train::ProgressOptions p;
+    ProgressOptions p;
     p.total_iterations = static_cast<int64_t>(count);
     p.log_every = 50;
-    progress = std::make_unique<train::Progress>(*options.log, p);
+    progress = std::make_unique<Progress>(*options.log, p);
   }
   TargetCheckReport report;
   for (const char* task : kTasks) report.by_task[task];
@@ -100,7 +100,7 @@ TargetCheckReport check_targets(const train::Predictor& predictor, const ActConf
     if (!std::filesystem::exists(scene_path))
       throw std::runtime_error(scene_path + ": no scene JSON (targets needs a rendered dataset: affctx synth writes one "
                                "per frame)");
-    const nlohmann::json scene = datasets::read_json_file(scene_path, "the scene");
+    const nlohmann::json scene = read_json_file(scene_path, "the scene");
     const Camera camera = camera_from_scene(scene, config.act.world_from_base);
     const std::vector<TruePart> parts = true_parts(scene, config.act.world_from_base);
     const datasets::RawFrame raw = datasets::read_raw_frame(paths, data_options.expected_width, data_options.expected_height);

@@ -36,7 +36,7 @@ const char* scenario_title(const std::string& scenario) {
 
 std::vector<PaperTrialRow> read_paper_manipulation(const std::filesystem::path& file) {
   std::vector<PaperTrialRow> rows;
-  for (const datasets::CsvRow& csv : datasets::read_csv_rows(file, "the published manipulation results")) {
+  for (const CsvRow& csv : read_csv_rows(file, "the published manipulation results")) {
     const std::vector<std::string>& f = csv.fields;
     if (f.size() == 8 && f[0] == "table" && f[1] == "object") continue;  // a header line
     if (f.size() != 8) throw std::runtime_error(csv.where + ": expected 8 columns, found " + std::to_string(f.size()));

@@ -55,7 +55,7 @@ Scene make_scene(int variant, int height, int width) {
 }
 
 TEST(Overfit, TwoImagesLossFallsAndInferenceRecoversThem) {
-  train::Config config = train::Config::load(AFFCTX_SOURCE_DIR "/configs/affcontext_cpu.yaml",
+  Config config = Config::load(AFFCTX_SOURCE_DIR "/configs/affcontext_cpu.yaml",
                                              {"model.dropout=0", "model.score_threshold=0.5"});
   const train::Experiment ex = train::read_experiment(config, AFFCTX_SOURCE_DIR "/configs/affcontext_cpu.yaml");
   Rng init_rng(7);
