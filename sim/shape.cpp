@@ -276,7 +276,12 @@ Shape shape_from_json(const nlohmann::json& j) {
     if (!v.is_array() || static_cast<int>(v.size()) != n)
       throw std::invalid_argument("shape: '" + key + "' must be an array of " + std::to_string(n) + " numbers");
     Eigen::VectorXd out(n);
-    for (int i = 0; i < n; ++i) out[i] = v[i].get<double>();
+    for (int i = 0; i < n; ++i) {
+      if (!v[i].is_number())
+        throw std::invalid_argument("shape: '" + key + "' must be an array of " + std::to_string(n) + " numbers (entry " +
+                                    std::to_string(i) + " is " + v[i].dump() + ")");
+      out[i] = v[i].get<double>();
+    }
     return out;
   };
   const auto vec3 = [&](const char* key) -> Vec3 {
