@@ -74,22 +74,17 @@ Solid cylinder_solid(std::string name, const Vec3& centre, double radius, double
   return s;
 }
 
-}  // namespace
+// What the support leaves for the layout around it.
+struct SupportReach {
+  double radius = 0;  // how far the tool may sit off the support's centre, plus half the tool
+  double reach = 0;   // how far from the centre the support reaches (its corners)
+};
 
-Scene make_scene(const ToolModel& tool, const std::string& tool_name, const SceneOptions& options, Rng& rng) {
-  Scene scene;
-  scene.tool_name = tool_name;
-  scene.tool = tool;
-  scene.intrinsics = options.intrinsics;
-  scene.capture.depth_noise = options.depth_noise;
+// The support, centred on the world origin: a turntable box, a turntable plate or the bare table.
+SupportReach place_support(Scene& scene, const SceneOptions& options, Rng& rng) {
   const bool tex = options.textures;
-  const Vec2 tool_half((tool.aabb_max.x() - tool.aabb_min.x()) / 2, (tool.aabb_max.y() - tool.aabb_min.y()) / 2);
-  const double tool_radius = tool_half.norm();
-
-  // The support, centred on the world origin.
+  SupportReach support;
   const double pick = rng.uniform();
-  double support_radius = 0;  // how far the tool may sit off the support's centre, plus half the tool
-  double support_reach = 0;   // how far from the centre the support reaches (its corners)
   if (pick < options.p_box) {
     const double half = rng.uniform(0.13, 0.2), height = rng.uniform(0.08, 0.18);
     static const Vec3 blues[] = {srgb(30, 70, 160), srgb(40, 90, 190), srgb(20, 50, 120), srgb(60, 110, 200)};
@@ -102,8 +97,8 @@ Scene make_scene(const ToolModel& tool, const std::string& tool_name, const Scen
     scene.solids.push_back(box);
     scene.support_kind = "box";
     scene.support_height = height;
-    support_radius = half;
-    support_reach = half * 1.15 * std::sqrt(2.0);
+    support.radius = half;
+    support.reach = half * 1.15 * std::sqrt(2.0);
   } else if (pick < options.p_box + options.p_plate) {
     const double radius = rng.uniform(0.13, 0.22), half_height = rng.uniform(0.004, 0.012);
     static const Vec3 plates[] = {srgb(230, 230, 225), srgb(60, 60, 65), srgb(40, 80, 170), srgb(170, 130, 90)};
@@ -112,39 +107,57 @@ Scene make_scene(const ToolModel& tool, const std::string& tool_name, const Scen
     scene.solids.push_back(cylinder_solid("turntable", Vec3(0, 0, half_height), radius, half_height, m));
     scene.support_kind = "plate";
     scene.support_height = 2 * half_height;
-    support_radius = radius * 0.7;
-    support_reach = radius;
+    support.radius = radius * 0.7;
+    support.reach = radius;
   } else {
     scene.support_kind = "table";
-    support_radius = 0.2;
-    support_reach = 0.15;
+    support.radius = 0.2;
+    support.reach = 0.15;
   }
-  scene.turntable = scene.support_kind == "table" ? -1 : 0;
-  scene.turntable_centre = Vec3(0, 0, scene.support_height);
+  return support;
+}
 
-  // The table under it, a little off centre; its rim in light wood.
-  const Vec2 table_shift(rng.uniform(-0.12, 0.12), rng.uniform(-0.12, 0.12));
+// Where the table ended up: its centre off the world origin, and how far from that centre it reaches.
+struct TableLayout {
+  Vec2 shift = Vec2::Zero();
+  double reach = 0;
+};
+
+// The table under the support, a little off centre, round or rectangular; its rim in light wood.
+TableLayout place_table(Scene& scene, double support_reach, bool tex, Rng& rng) {
+  TableLayout table;
+  table.shift = Vec2(rng.uniform(-0.12, 0.12), rng.uniform(-0.12, 0.12));
+  const Vec2& table_shift = table.shift;
   const double thickness = rng.uniform(0.02, 0.04);
   Material top = table_top(rng, tex);
   Material rim = surface(vary_colour(rng, srgb(205, 170, 120), 0.15), tex ? Texture::kWoodGrain : Texture::kPlain, 0.15, 0.004);
-  double table_reach;
   if (rng.bernoulli(0.6)) {
     const double radius = std::max(support_reach + 0.15, rng.uniform(0.45, 0.75));
     Solid t = cylinder_solid("table", Vec3(table_shift.x(), table_shift.y(), -thickness / 2), radius, thickness / 2, rim);
     t.top = top;
     scene.solids.push_back(t);
-    table_reach = radius;
+    table.reach = radius;
   } else {
     const Vec3 half(std::max(support_reach + 0.15, rng.uniform(0.4, 0.8)),
                     std::max(support_reach + 0.15, rng.uniform(0.35, 0.6)), thickness / 2);
     Solid t = box_solid("table", Vec3(table_shift.x(), table_shift.y(), -thickness / 2), half, rng.uniform(0, kPi), rim);
     t.top = top;
     scene.solids.push_back(t);
-    table_reach = half.head<2>().norm();
+    table.reach = half.head<2>().norm();
   }
-  const double floor_z = -rng.uniform(0.70, 0.78);
+  return table;
+}
 
-  // The camera: it looks at the tool from `azimuth`, down by `elevation`.
+// Where the camera stands: its azimuth around the support, and its eye point (world).
+struct CameraPlacement {
+  double azimuth = 0;
+  Vec3 eye = Vec3::Zero();
+};
+
+// The camera looks at the tool from `azimuth`, down by `elevation`, rolled a little; the tool's offset on the
+// support is drawn here too, since the camera looks at it.
+CameraPlacement place_camera(Scene& scene, const SceneOptions& options, double support_radius, double tool_radius,
+                             Rng& rng) {
   const double azimuth = rng.uniform(0, 2 * kPi);
   const double elevation = deg(options.elevation_deg.draw(rng));
   const double distance = options.distance_m.draw(rng);
@@ -163,8 +176,14 @@ Scene make_scene(const ToolModel& tool, const std::string& tool_name, const Scen
   scene.world_from_camera.linear().col(1) = d2;
   scene.world_from_camera.linear().col(2) = forward;
   scene.world_from_camera.translation() = eye;
+  return {azimuth, eye};
+}
 
-  // The floor, and a wall behind the table as seen from the camera (sometimes a second one, a corner).
+// The floor, and a wall behind the table as seen from the camera (sometimes a second one, a corner), maybe with
+// a power outlet.
+void add_floor_and_walls(Scene& scene, double floor_z, const TableLayout& table, const Vec3& toward_camera, bool tex,
+                         Rng& rng) {
+  const Vec2& table_shift = table.shift;
   static const Vec3 floors[] = {srgb(110, 100, 90), srgb(70, 70, 75), srgb(150, 120, 90), srgb(160, 160, 155)};
   Solid floor;
   floor.kind = Solid::Kind::kPlane;
@@ -175,13 +194,12 @@ Scene make_scene(const ToolModel& tool, const std::string& tool_name, const Scen
   scene.solids.push_back(floor);
   static const Vec3 walls[] = {srgb(170, 170, 168), srgb(200, 195, 185), srgb(140, 145, 150), srgb(220, 220, 215),
                                srgb(180, 170, 150)};
-  const Vec3 toward_camera(std::cos(azimuth), std::sin(azimuth), 0);
   const int n_walls = rng.bernoulli(0.3) ? 2 : 1;
   const Vec3 wall_colour = vary_colour(rng, walls[rng.next() % 5], 0.1);
   for (int w = 0; w < n_walls; ++w) {
     const double turn = (w == 0 ? 0 : (rng.bernoulli(0.5) ? 1 : -1) * kPi / 2) + rng.uniform(-0.35, 0.35);
     const Vec3 normal = Eigen::AngleAxisd(turn, Vec3::UnitZ()) * toward_camera;
-    const double gap = table_reach + rng.uniform(0.1, 0.9);
+    const double gap = table.reach + rng.uniform(0.1, 0.9);
     Solid wall;
     wall.kind = Solid::Kind::kPlane;
     wall.name = "wall";
@@ -197,9 +215,15 @@ Scene make_scene(const ToolModel& tool, const std::string& tool_name, const Scen
       scene.solids.push_back(outlet);
     }
   }
+}
 
-  // Distractors: on the table away from the support (and never between the camera and the tool), or on the
-  // floor beyond the table.
+// Distractors: on the table away from the support (and never between the camera and the tool), or on the
+// floor beyond the table.
+void add_distractors(Scene& scene, const SceneOptions& options, double floor_z, double support_reach,
+                     const TableLayout& table, const Vec3& toward_camera, Rng& rng) {
+  const bool tex = options.textures;
+  const Vec2& table_shift = table.shift;
+  const double table_reach = table.reach;
   const int distractors = static_cast<int>(std::lround(options.distractors.draw(rng)));
   for (int k = 0; k < distractors; ++k) {
     const bool on_floor = rng.bernoulli(0.35);
@@ -236,10 +260,11 @@ Scene make_scene(const ToolModel& tool, const std::string& tool_name, const Scen
       scene.solids.push_back(s);
     }
   }
+}
 
-  // A lamp above the table and ambient light; the camera's exposure, white balance, blur and noise.
-  const Vec3 centre(0, 0, scene.support_height);
-  Capture& c = scene.capture;
+// A lamp above the table and ambient light; the camera's exposure, white balance, blur and noise. Without
+// random lighting, a fixed lamp above the camera's eye.
+void light_scene(Capture& c, const SceneOptions& options, const Vec3& centre, const Vec3& eye, Rng& rng) {
   if (options.random_lighting) {
     const double a = rng.uniform(0, 2 * kPi), r = rng.uniform(0.2, 1.4);
     c.light.position = Vec3(r * std::cos(a), r * std::sin(a), rng.uniform(1.0, 2.2));
@@ -257,6 +282,32 @@ Scene make_scene(const ToolModel& tool, const std::string& tool_name, const Scen
     c.light.intensity = (c.light.position - centre).squaredNorm();
     c.light.ambient = Vec3::Constant(0.3);
   }
+}
+
+}  // namespace
+
+// The draws from `rng` happen in a fixed order (support, table, floor height, camera, room, distractors, light,
+// turn): a dataset is reproduced from its seed only while that order stays.
+Scene make_scene(const ToolModel& tool, const std::string& tool_name, const SceneOptions& options, Rng& rng) {
+  Scene scene;
+  scene.tool_name = tool_name;
+  scene.tool = tool;
+  scene.intrinsics = options.intrinsics;
+  scene.capture.depth_noise = options.depth_noise;
+  const bool tex = options.textures;
+  const Vec2 tool_half((tool.aabb_max.x() - tool.aabb_min.x()) / 2, (tool.aabb_max.y() - tool.aabb_min.y()) / 2);
+  const double tool_radius = tool_half.norm();
+
+  const SupportReach support = place_support(scene, options, rng);
+  scene.turntable = scene.support_kind == "table" ? -1 : 0;
+  scene.turntable_centre = Vec3(0, 0, scene.support_height);
+  const TableLayout table = place_table(scene, support.reach, tex, rng);
+  const double floor_z = -rng.uniform(0.70, 0.78);
+  const CameraPlacement camera = place_camera(scene, options, support.radius, tool_radius, rng);
+  const Vec3 toward_camera(std::cos(camera.azimuth), std::sin(camera.azimuth), 0);
+  add_floor_and_walls(scene, floor_z, table, toward_camera, tex, rng);
+  add_distractors(scene, options, floor_z, support.reach, table, toward_camera, rng);
+  light_scene(scene.capture, options, Vec3(0, 0, scene.support_height), camera.eye, rng);
   scene.start_yaw = rng.uniform(0, 2 * kPi);
   scene.turn = deg(options.turn_deg.draw(rng)) * (rng.bernoulli(0.5) ? 1 : -1);
   return scene;
