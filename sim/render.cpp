@@ -357,46 +357,76 @@ Hit cast(const World& w, const Vec3& o, const Vec3& d, int u, int v) {
   return hit;
 }
 
-}  // namespace
-
-Pose camera_from_tool(const Scene& scene, const FrameState& state) {
-  return scene.world_from_camera.inverse() * state.world_from_tool;
-}
-
-RenderView scene_view(const Scene& scene, const FrameState& state) {
-  RenderView view;
-  view.intrinsics = scene.intrinsics;
-  view.world_from_camera = scene.world_from_camera;
-  for (size_t k = 0; k < scene.solids.size(); ++k) {
-    const Solid& s = scene.solids[k];
-    view.solids.push_back(
-        {&s, (static_cast<int>(k) == scene.turntable ? state.world_from_turntable : Pose::Identity()) * s.pose});
+// The albedo where `hit` lands: the material's texture, or a fiducial marker on a turntable box's top.
+Vec3 surface_albedo(const World& w, const Hit& hit) {
+  Vec3 albedo = textured_albedo(*hit.material, hit.local);
+  if (hit.solid >= 0) {
+    const Solid& s = *w.solids[hit.solid].solid;
+    Vec3 marker;
+    if (s.markers && hit.material == &s.top && marker_albedo(s, hit.local, &marker)) albedo = marker;
   }
-  view.tools.push_back({&scene.tool, state.world_from_tool});
-  view.capture = scene.capture;
-  return view;
+  return albedo;
 }
 
-RenderedFrame render_frame(const Scene& scene, const FrameState& state, uint64_t seed) {
-  return render_view(scene_view(scene, state), seed);
+// A pixel on a tool: its affordance label and ranks (from the part's regions at the hit, in the tool's frame),
+// and which part of which tool it is.
+void label_tool_pixel(const World& w, const Hit& hit, int u, int v, RenderedFrame& out) {
+  const PreparedTool& tool = w.tools[hit.tool];
+  const ToolPart& part = *tool.parts[hit.part].part;
+  const std::array<uint8_t, 7>* ranks = nullptr;
+  const Vec3 p_tool = tool.tool_from_world * hit.point;
+  out.label.at<uint8_t>(v, u) = static_cast<uint8_t>(part_label_at(part, p_tool, &ranks));
+  for (int a = 0; a < 7; ++a) out.ranks[a].at<uint8_t>(v, u) = (*ranks)[a];
+  out.part.at<int16_t>(v, u) = static_cast<int16_t>(hit.part);
+  out.tool.at<int16_t>(v, u) = static_cast<int16_t>(hit.tool);
 }
 
-RenderedFrame render_view(const RenderView& view, uint64_t seed) {
+// The probability that a Kinect returns no depth at `hit`: little reflected IR (dark surfaces), mirror-like
+// highlights, grazing angles, and the projector's shadow (1: no depth). `n` faces the eye; `lit_specular` is the
+// specular term times the lamp's visibility.
+float kinect_dropout(const World& w, const Hit& hit, const Vec3& albedo, const Vec3& n, const Vec3& to_eye,
+                     double lit_specular) {
+  const double luminance = albedo.dot(Vec3(0.3, 0.59, 0.11));
+  float p = 0;
+  if (luminance < 0.02) p = std::max(p, static_cast<float>(0.9 * (1 - luminance / 0.02)));
+  if (lit_specular > 0.5) p = std::max(p, 0.7f);
+  const double facing = std::abs(n.dot(to_eye));
+  if (facing < 0.15) p = std::max(p, static_cast<float>(1 - facing / 0.15));
+  const Vec3 to_projector = w.projector - hit.point;
+  const double proj_dist = to_projector.norm();
+  const Vec3 pd = to_projector / proj_dist;
+  const Vec3 start = hit.point + n * 2e-4;
+  if (n.dot(pd) <= 0 || solids_block(w, start, pd, proj_dist) || tools_visibility(w, start, pd, proj_dist, 1e6) < 1)
+    p = 1;
+  return p;
+}
+
+// What ray casting a view leaves for the colour and depth passes.
+struct CastImages {
+  cv::Mat colour;  // CV_32FC3, linear BGR as shaded
+  cv::Mat z_m;     // CV_64F, camera z of the surface, 0 where nothing is hit
+  cv::Mat drop_p;  // CV_32F, probability that the Kinect returns no depth here
+};
+
+// One ray per pixel: the surface hit, shaded by the lamp (with shadows) and ambient light; the tool labels into
+// `out` (label, ranks, part, tool, all allocated here), the shading, depth and dropout into `images`.
+void cast_pixels(const RenderView& view, const World& w, RenderedFrame& out, CastImages& images) {
   const CameraIntrinsics& k = view.intrinsics;
   const int width = k.width, height = k.height;
-  const World w = prepare(view);
   const Eigen::Matrix3d world_from_camera_r = view.world_from_camera.linear();
   const Light& light = view.capture.light;
 
-  RenderedFrame out;
   out.label = cv::Mat(height, width, CV_8U, cv::Scalar(0));
   out.part = cv::Mat(height, width, CV_16S, cv::Scalar(-1));
   out.tool = cv::Mat(height, width, CV_16S, cv::Scalar(-1));
   out.ranks.assign(7, cv::Mat());
   for (auto& r : out.ranks) r = cv::Mat(height, width, CV_8U, cv::Scalar(0));
-  cv::Mat colour(height, width, CV_32FC3);
-  cv::Mat z_m(height, width, CV_64F, cv::Scalar(0));      // camera z of the surface, 0 where nothing is hit
-  cv::Mat drop_p(height, width, CV_32F, cv::Scalar(0));   // probability that the Kinect returns no depth here
+  cv::Mat& colour = images.colour;
+  cv::Mat& z_m = images.z_m;
+  cv::Mat& drop_p = images.drop_p;
+  colour = cv::Mat(height, width, CV_32FC3);
+  z_m = cv::Mat(height, width, CV_64F, cv::Scalar(0));
+  drop_p = cv::Mat(height, width, CV_32F, cv::Scalar(0));
 
   for (int v = 0; v < height; ++v) {
     for (int u = 0; u < width; ++u) {
@@ -413,21 +443,8 @@ RenderedFrame render_view(const RenderView& view, uint64_t seed) {
       if (n.dot(d) > 0) n = -n;
       const Vec3 to_eye = -d;
 
-      Vec3 albedo = textured_albedo(*hit.material, hit.local);
-      if (hit.solid >= 0) {
-        const Solid& s = *w.solids[hit.solid].solid;
-        Vec3 marker;
-        if (s.markers && hit.material == &s.top && marker_albedo(s, hit.local, &marker)) albedo = marker;
-      } else {
-        const PreparedTool& tool = w.tools[hit.tool];
-        const ToolPart& part = *tool.parts[hit.part].part;
-        const std::array<uint8_t, 7>* ranks = nullptr;
-        const Vec3 p_tool = tool.tool_from_world * hit.point;
-        out.label.at<uint8_t>(v, u) = static_cast<uint8_t>(part_label_at(part, p_tool, &ranks));
-        for (int a = 0; a < 7; ++a) out.ranks[a].at<uint8_t>(v, u) = (*ranks)[a];
-        out.part.at<int16_t>(v, u) = static_cast<int16_t>(hit.part);
-        out.tool.at<int16_t>(v, u) = static_cast<int16_t>(hit.tool);
-      }
+      const Vec3 albedo = surface_albedo(w, hit);
+      if (hit.solid < 0) label_tool_pixel(w, hit, u, v, out);
 
       const Vec3 to_light = light.position - hit.point;
       const double dist2 = to_light.squaredNorm(), dist = std::sqrt(dist2);
@@ -446,29 +463,17 @@ RenderedFrame render_view(const RenderView& view, uint64_t seed) {
       colour.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(c.z()), static_cast<float>(c.y()),
                                              static_cast<float>(c.x()));  // BGR
 
-      if (view.capture.depth_noise) {
-        // What makes a Kinect return nothing: little reflected IR (dark surfaces), mirror-like highlights,
-        // grazing angles, and the projector's shadow (checked below, per pixel).
-        const double luminance = albedo.dot(Vec3(0.3, 0.59, 0.11));
-        float p = 0;
-        if (luminance < 0.02) p = std::max(p, static_cast<float>(0.9 * (1 - luminance / 0.02)));
-        if (specular * visibility > 0.5) p = std::max(p, 0.7f);
-        const double facing = std::abs(n.dot(to_eye));
-        if (facing < 0.15) p = std::max(p, static_cast<float>(1 - facing / 0.15));
-        const Vec3 to_projector = w.projector - hit.point;
-        const double proj_dist = to_projector.norm();
-        const Vec3 pd = to_projector / proj_dist;
-        const Vec3 start = hit.point + n * 2e-4;
-        if (n.dot(pd) <= 0 || solids_block(w, start, pd, proj_dist) || tools_visibility(w, start, pd, proj_dist, 1e6) < 1)
-          p = 1;
-        drop_p.at<float>(v, u) = p;
-      }
+      if (view.capture.depth_noise)
+        drop_p.at<float>(v, u) = kinect_dropout(w, hit, albedo, n, to_eye, specular * visibility);
     }
   }
+}
 
-  // Colour: exposure, white balance, gamma (from a table: pow per pixel took a third of the shading time), vignetting, then
-  // optics blur and sensor noise.
-  cv::RNG rng(seed ^ 0xC0102ull);
+// Colour: exposure, white balance, gamma (from a table: pow per pixel took a third of the shading time), vignetting, then
+// optics blur and sensor noise; `colour` (linear, as shaded) is developed in place into 8-bit `bgr`.
+void develop_colour(const RenderView& view, cv::RNG& rng, cv::Mat& colour, cv::Mat& bgr) {
+  const CameraIntrinsics& k = view.intrinsics;
+  const int width = k.width, height = k.height;
   const double vignette = view.capture.depth_noise ? rng.uniform(0.0, 0.25) : 0.0;
   constexpr int kGammaSteps = 4096;
   static const std::vector<float> gamma = [] {
@@ -493,11 +498,14 @@ RenderedFrame render_view(const RenderView& view, uint64_t seed) {
   cv::Mat noise(height, width, CV_32FC3);
   rng.fill(noise, cv::RNG::NORMAL, 0, view.capture.noise_sigma);
   colour += noise;
-  colour.convertTo(out.bgr, CV_8UC3);
+  colour.convertTo(bgr, CV_8UC3);
+}
 
-  // Depth: Kinect v1's noise (sigma 1.2 mm + 1.9 mm per m^2 beyond 0.4 m, Nguyen et al. 2012) in blocks of 2x2
-  // pixels, quantised in disparity, and the holes.
-  out.depth = cv::Mat(height, width, CV_16U, cv::Scalar(0));
+// Depth: Kinect v1's noise (sigma 1.2 mm + 1.9 mm per m^2 beyond 0.4 m, Nguyen et al. 2012) in blocks of 2x2
+// pixels, quantised in disparity, and the holes; camera z `z_m` (m) into `depth` (CV_16U, mm, 0 = missing).
+void measure_depth(const RenderView& view, cv::RNG& rng, const cv::Mat& z_m, const cv::Mat& drop_p, cv::Mat& depth) {
+  const int width = view.intrinsics.width, height = view.intrinsics.height;
+  depth = cv::Mat(height, width, CV_16U, cv::Scalar(0));
   cv::Mat block_noise(height / 2 + 1, width / 2 + 1, CV_32F), fine_noise(height, width, CV_32F),
       coin(height, width, CV_32F);
   if (view.capture.depth_noise) {
@@ -526,15 +534,49 @@ RenderedFrame render_view(const RenderView& view, uint64_t seed) {
         z += sigma * (0.8 * block_noise.at<float>(v / 2, u / 2) + 0.6 * fine_noise.at<float>(v, u));
         z = 1.0 / (std::round(1.0 / (z * kDisparityStep)) * kDisparityStep);
       }
-      out.depth.at<uint16_t>(v, u) = static_cast<uint16_t>(std::clamp(std::lround(z * 1000), 0L, 65535L));
+      depth.at<uint16_t>(v, u) = static_cast<uint16_t>(std::clamp(std::lround(z * 1000), 0L, 65535L));
     }
   }
   if (view.capture.depth_noise) {  // a few dropout blobs (IR interference, absorbent patches)
     const int blobs = static_cast<int>(rng.uniform(0, 4));
     for (int b = 0; b < blobs; ++b)
-      cv::circle(out.depth, cv::Point(rng.uniform(0, width), rng.uniform(0, height)),
+      cv::circle(depth, cv::Point(rng.uniform(0, width), rng.uniform(0, height)),
                  static_cast<int>(rng.uniform(2, 8) * width / 640.0), cv::Scalar(0), cv::FILLED);
   }
+}
+
+}  // namespace
+
+Pose camera_from_tool(const Scene& scene, const FrameState& state) {
+  return scene.world_from_camera.inverse() * state.world_from_tool;
+}
+
+RenderView scene_view(const Scene& scene, const FrameState& state) {
+  RenderView view;
+  view.intrinsics = scene.intrinsics;
+  view.world_from_camera = scene.world_from_camera;
+  for (size_t k = 0; k < scene.solids.size(); ++k) {
+    const Solid& s = scene.solids[k];
+    view.solids.push_back(
+        {&s, (static_cast<int>(k) == scene.turntable ? state.world_from_turntable : Pose::Identity()) * s.pose});
+  }
+  view.tools.push_back({&scene.tool, state.world_from_tool});
+  view.capture = scene.capture;
+  return view;
+}
+
+RenderedFrame render_frame(const Scene& scene, const FrameState& state, uint64_t seed) {
+  return render_view(scene_view(scene, state), seed);
+}
+
+RenderedFrame render_view(const RenderView& view, uint64_t seed) {
+  const World w = prepare(view);
+  RenderedFrame out;
+  CastImages cast_images;
+  cast_pixels(view, w, out, cast_images);
+  cv::RNG rng(seed ^ 0xC0102ull);
+  develop_colour(view, rng, cast_images.colour, out.bgr);
+  measure_depth(view, rng, cast_images.z_m, cast_images.drop_p, out.depth);
   return out;
 }
 
