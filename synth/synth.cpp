@@ -68,37 +68,21 @@ Scene make_scene(Rng& rng) {
   return s;
 }
 
-}  // namespace
 
-SynthStyle parse_synth_style(const std::string& text) {
-  if (text == "3d") return SynthStyle::k3d;
-  if (text == "flat") return SynthStyle::kFlat;
-  throw std::invalid_argument("unknown synthetic style '" + text + "' (expected 3d or flat)");
-}
+// How the tool lies in this frame.
+struct ToolPose {
+  float s;             // design pixels (a 640x480 frame) to this frame's pixels
+  float fit;           // shrinks a tool too wide for the turntable
+  float cos_t, sin_t;  // the turntable's angle in this frame
+  float cx, cy;        // the turntable's centre, jittered, this frame's pixels
+};
 
-const char* synth_style_name(SynthStyle style) { return style == SynthStyle::kFlat ? "flat" : "3d"; }
-
-Tool synth_tool(const std::string& category, int instance, uint64_t seed) {
-  Rng rng(mix_seed(seed, category, static_cast<uint64_t>(instance)));
-  return build_tool(category, rng);
-}
-
-RawFrame render_frame(const Tool& tool, const std::string& tool_name, int frame, int frames_per_tool, uint64_t seed,
-                      int width, int height) {
-  Rng scene_rng(mix_seed(seed ^ 0x5CE7Eull, tool_name, 0));
-  const Scene scene = make_scene(scene_rng);
-  Rng rng(mix_seed(seed, tool_name, static_cast<uint64_t>(frame)));
-  cv::RNG pixel_rng(rng.next());
-
-  // Design pixels (a 640x480 frame) to this frame's pixels.
-  const float s = std::min(width / 640.f, height / 480.f);
-  const float fit = std::min(1.f, 205.f / std::max(1.f, tool.radius));
-  const float angle = scene.start_angle + scene.turn * (frame - 1) / std::max(1, frames_per_tool);
-  const float jx = static_cast<float>(rng.uniform(-4, 4)), jy = static_cast<float>(rng.uniform(-4, 4));
-  const float cos_t = std::cos(angle), sin_t = std::sin(angle);
-
-  // Geometry: height above the table (mm) and which part covers each pixel.
-  thread_local RenderScratch scratch;
+// Geometry: the height above the table (mm) and which part covers each pixel (-1: the table), into
+// scratch.height_mm and scratch.part_index. Returns the window of pixels the tool may cover; outside it both stay
+// at their table values.
+cv::Rect rasterise_parts(const Tool& tool, const Scene& scene, const ToolPose& pose, int width, int height,
+                         RenderScratch& scratch) {
+  const float s = pose.s, fit = pose.fit, cos_t = pose.cos_t, sin_t = pose.sin_t, cx = pose.cx, cy = pose.cy;
   cv::Mat& height_mm = scratch.height_mm;
   cv::Mat& part_index = scratch.part_index;
   height_mm.create(height, width, CV_32F);
@@ -106,7 +90,6 @@ RawFrame render_frame(const Tool& tool, const std::string& tool_name, int frame,
   part_index.create(height, width, CV_16S);
   part_index.setTo(-1);
   const float reach = (tool.radius * fit + 8) * s;
-  const float cx = (scene.centre_x + jx) * s, cy = (scene.centre_y + jy) * s;
   const int y0 = std::max(0, static_cast<int>(cy - reach)), y1 = std::min(height, static_cast<int>(cy + reach) + 1);
   const int x0 = std::max(0, static_cast<int>(cx - reach)), x1 = std::min(width, static_cast<int>(cx + reach) + 1);
   // Each part's placement, precomputed: the per-pixel work is then a rotation and a shape test.
@@ -136,22 +119,32 @@ RawFrame render_frame(const Tool& tool, const std::string& tool_name, int frame,
       }
     }
   }
+  return cv::Rect(x0, y0, x1 - x0, y1 - y0);
+}
 
-  RawFrame out;
+// The affordance label and the seven rank maps: each covered pixel takes its part's.
+void label_pixels(const Tool& tool, const cv::Mat& part_index, const cv::Rect& window, RawFrame& out) {
+  const int height = part_index.rows, width = part_index.cols;
   out.label = cv::Mat(height, width, CV_8U, cv::Scalar(0));
   out.ranks.assign(7, cv::Mat());
   for (auto& rank : out.ranks) rank = cv::Mat(height, width, CV_8U, cv::Scalar(0));
-  for (int y = y0; y < y1; ++y) {
-    for (int x = x0; x < x1; ++x) {
+  for (int y = window.y; y < window.y + window.height; ++y) {
+    for (int x = window.x; x < window.x + window.width; ++x) {
       const int k = part_index.at<int16_t>(y, x);
       if (k < 0) continue;
       out.label.at<uint8_t>(y, x) = static_cast<uint8_t>(tool.parts[k].affordance);
       for (int a = 0; a < 7; ++a) out.ranks[a].at<uint8_t>(y, x) = tool.parts[k].ranks[a];
     }
   }
+}
 
-  // Colour: textured table and parts, Lambert shading from the height map with a soft shadow, specular
-  // highlights on metal, sensor noise.
+// Colour: textured table and parts, Lambert shading from the height map with a soft shadow, specular
+// highlights on metal, sensor noise; 8-bit BGR into `bgr`.
+void shade_colour(const Tool& tool, const Scene& scene, float s, Rng& rng, cv::RNG& pixel_rng, RenderScratch& scratch,
+                  cv::Mat& bgr) {
+  const cv::Mat& height_mm = scratch.height_mm;
+  const cv::Mat& part_index = scratch.part_index;
+  const int height = height_mm.rows, width = height_mm.cols;
   const float light_azimuth = static_cast<float>(rng.uniform(0, 2 * kPi));
   const float light_elevation = static_cast<float>(rng.uniform(0.7, 1.2));
   const cv::Vec3f light(std::cos(light_azimuth) * std::cos(light_elevation),
@@ -205,11 +198,16 @@ RawFrame render_frame(const Tool& tool, const std::string& tool_name, int frame,
   sensor.create(height, width, CV_32FC3);
   pixel_rng.fill(sensor, cv::RNG::NORMAL, 0.f, 3.f);
   cv::add(colour, sensor, colour);
-  colour.convertTo(out.bgr, CV_8UC3);  // saturates to 0..255
+  colour.convertTo(bgr, CV_8UC3);  // saturates to 0..255
+}
 
-  // Depth: the tilted table plane minus the heights, Kinect-like noise growing with depth squared, quantised to
-  // millimetres; missing pixels along depth edges (and the projector's shadow beside raised parts), a few
-  // dropout blobs, and an invalid strip at the left border as in registered Kinect depth.
+// Depth: the tilted table plane minus the heights, Kinect-like noise growing with depth squared, quantised to
+// millimetres; missing pixels along depth edges (and the projector's shadow beside raised parts), a few
+// dropout blobs, and an invalid strip at the left border as in registered Kinect depth. 16-bit mm into `depth`.
+void capture_depth(const Scene& scene, float s, Rng& rng, cv::RNG& pixel_rng, RenderScratch& scratch,
+                   cv::Mat& depth) {
+  const cv::Mat& height_mm = scratch.height_mm;
+  const int height = height_mm.rows, width = height_mm.cols;
   cv::Mat& depth_mm = scratch.depth_mm;
   cv::Mat& depth_noise = scratch.depth_noise;
   depth_mm.create(height, width, CV_32F);
@@ -251,7 +249,43 @@ RawFrame render_frame(const Tool& tool, const std::string& tool_name, int frame,
   const int border = static_cast<int>(std::lround(rng.uniform(0, 10) * s));
   if (border > 0) missing(cv::Rect(0, 0, std::min(border, width), height)).setTo(1);
   depth_mm.setTo(0, missing);
-  depth_mm.convertTo(out.depth, CV_16U);  // rounds to whole millimetres
+  depth_mm.convertTo(depth, CV_16U);  // rounds to whole millimetres
+}
+}  // namespace
+
+SynthStyle parse_synth_style(const std::string& text) {
+  if (text == "3d") return SynthStyle::k3d;
+  if (text == "flat") return SynthStyle::kFlat;
+  throw std::invalid_argument("unknown synthetic style '" + text + "' (expected 3d or flat)");
+}
+
+const char* synth_style_name(SynthStyle style) { return style == SynthStyle::kFlat ? "flat" : "3d"; }
+
+Tool synth_tool(const std::string& category, int instance, uint64_t seed) {
+  Rng rng(mix_seed(seed, category, static_cast<uint64_t>(instance)));
+  return build_tool(category, rng);
+}
+
+RawFrame render_frame(const Tool& tool, const std::string& tool_name, int frame, int frames_per_tool, uint64_t seed,
+                      int width, int height) {
+  Rng scene_rng(mix_seed(seed ^ 0x5CE7Eull, tool_name, 0));
+  const Scene scene = make_scene(scene_rng);
+  Rng rng(mix_seed(seed, tool_name, static_cast<uint64_t>(frame)));
+  cv::RNG pixel_rng(rng.next());
+
+  // Design pixels (a 640x480 frame) to this frame's pixels.
+  const float s = std::min(width / 640.f, height / 480.f);
+  const float fit = std::min(1.f, 205.f / std::max(1.f, tool.radius));
+  const float angle = scene.start_angle + scene.turn * (frame - 1) / std::max(1, frames_per_tool);
+  const float jx = static_cast<float>(rng.uniform(-4, 4)), jy = static_cast<float>(rng.uniform(-4, 4));
+  const ToolPose pose{s, fit, std::cos(angle), std::sin(angle), (scene.centre_x + jx) * s, (scene.centre_y + jy) * s};
+
+  thread_local RenderScratch scratch;
+  const cv::Rect window = rasterise_parts(tool, scene, pose, width, height, scratch);
+  RawFrame out;
+  label_pixels(tool, scratch.part_index, window, out);
+  shade_colour(tool, scene, s, rng, pixel_rng, scratch, out.bgr);
+  capture_depth(scene, s, rng, pixel_rng, scratch, out.depth);
   return out;
 }
 
