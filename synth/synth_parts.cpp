@@ -165,6 +165,120 @@ void add_container(Tool& tool, Rng& rng, float radius, float wall, float height,
   tool.parts.push_back(cavity(radius, height, height * u(rng, 0.7f, 0.85f), colour));
 }
 
+// Knife and saw: a handle and a blade (a saw's wide, with teeth).
+void add_bladed(std::vector<Part>& parts, const std::string& category, Rng& rng, const cv::Vec3f& grip) {
+  if (category == "knife") {
+    parts.push_back(handle(rng, u(rng, 110, 150), u(rng, 24, 32), grip));
+    parts.push_back(blade(rng, u(rng, 170, 220), u(rng, 30, 42), u(rng, 0.7f, 0.9f)));
+  } else {
+    parts.push_back(handle(rng, u(rng, 100, 130), u(rng, 34, 44), grip));
+    Part b = blade(rng, u(rng, 220, 270), u(rng, 55, 75), u(rng, 0.2f, 0.4f));
+    b.teeth = u(rng, 5, 8);
+    b.tooth_pitch = u(rng, 9, 13);
+    parts.push_back(b);
+  }
+}
+
+// Scissors (finger loops) and shears (two handles): two grips, then two blades, opened by `spread`.
+void add_scissors(std::vector<Part>& parts, bool shears, Rng& rng, const cv::Vec3f& grip) {
+  const float spread = u(rng, 0.06f, 0.12f);
+  for (int side : {-1, 1}) {
+    if (shears) {
+      Part h = handle(rng, u(rng, 110, 140), u(rng, 22, 28), grip);
+      h.cx = -h.length / 2 * std::cos(spread);
+      h.cy = side * h.length / 2 * std::sin(spread) * 2.5f;
+      h.angle = -side * spread * 2.5f;
+      parts.push_back(h);
+    } else {
+      Part loop = ring(kGrasp, ranks_of(kGrasp, {{kWrapGrasp, 3}}), u(rng, 13, 18), u(rng, 26, 32),
+                       u(rng, 9, 13), grip);
+      loop.cx = -loop.r_outer - 6;
+      loop.cy = side * (loop.r_outer + 2);
+      parts.push_back(loop);
+    }
+  }
+  const float length = shears ? u(rng, 200, 240) : u(rng, 130, 170);
+  const float width = shears ? u(rng, 22, 28) : u(rng, 18, 24);
+  for (int side : {-1, 1}) {
+    Part b = blade(rng, length, width, u(rng, 0.6f, 0.8f));
+    b.angle = side * spread;
+    b.cx = length / 2 * std::cos(spread);
+    b.cy = side * length / 2 * std::sin(spread);
+    parts.push_back(b);
+  }
+}
+
+// Hammer, mallet and tenderizer: a long handle and a pounding head across its end.
+void add_pounding(std::vector<Part>& parts, const std::string& category, Rng& rng, const cv::Vec3f& grip) {
+  const float handle_length = u(rng, 190, 250);
+  parts.push_back(handle(rng, handle_length, u(rng, 24, 32), grip));
+  Part head;
+  if (category == "hammer") {
+    head = block(rng, u(rng, 32, 42), u(rng, 100, 130), u(rng, 32, 40), metal_colour(rng) * 0.6f);
+  } else if (category == "mallet") {
+    head = block(rng, u(rng, 60, 75), u(rng, 110, 140), u(rng, 50, 62), jitter(rng, {60, 110, 170}, 30));
+  } else {
+    head = block(rng, u(rng, 60, 75), u(rng, 60, 75), u(rng, 40, 50), metal_colour(rng) * 0.8f);
+    head.bumps = u(rng, 4, 7);
+  }
+  head.cx = head.length / 2 - 4;
+  parts.push_back(head);
+}
+
+// Spoon, scoop and trowel: a handle and a dish.
+void add_scooping(std::vector<Part>& parts, const std::string& category, Rng& rng, const cv::Vec3f& grip) {
+  const cv::Vec3f colour = rng.bernoulli(0.5) ? metal_colour(rng) : grip;
+  if (category == "spoon") {
+    parts.push_back(handle(rng, u(rng, 150, 190), u(rng, 16, 22), colour));
+    parts.push_back(dish(rng, u(rng, 70, 90), u(rng, 45, 55), u(rng, 6, 10), colour));
+  } else if (category == "scoop") {
+    parts.push_back(handle(rng, u(rng, 110, 140), u(rng, 26, 34), grip));
+    parts.push_back(dish(rng, u(rng, 110, 130), u(rng, 75, 90), u(rng, 10, 14), metal_colour(rng)));
+  } else {
+    parts.push_back(handle(rng, u(rng, 110, 140), u(rng, 26, 34), grip));
+    parts.push_back(dish(rng, u(rng, 140, 170), u(rng, 70, 85), u(rng, 6, 9), metal_colour(rng)));
+  }
+}
+
+// Shovel and turner: a handle and a flat plate (a turner's sometimes slotted).
+void add_plated(std::vector<Part>& parts, const std::string& category, Rng& rng, const cv::Vec3f& grip) {
+  if (category == "shovel") {
+    parts.push_back(handle(rng, u(rng, 180, 220), u(rng, 26, 34), grip));
+    parts.push_back(plate(rng, u(rng, 120, 150), u(rng, 95, 115), metal_colour(rng) * 0.85f));
+  } else {
+    parts.push_back(handle(rng, u(rng, 150, 190), u(rng, 20, 28), grip));
+    Part p = plate(rng, u(rng, 90, 115), u(rng, 70, 90), rng.bernoulli(0.5) ? metal_colour(rng) : grip);
+    p.slots = static_cast<float>(rng.uniform_int(0, 3));
+    parts.push_back(p);
+  }
+}
+
+// A ladle: a long handle, and a metal rim around the cavity at its end.
+void add_ladle(std::vector<Part>& parts, Rng& rng, const cv::Vec3f& grip) {
+  parts.push_back(handle(rng, u(rng, 190, 230), u(rng, 18, 24), grip));
+  const float radius = u(rng, 45, 58);
+  Part rim = ring(kContain, ranks_of(kContain, {{kWrapGrasp, 2}}), radius, radius + 6, u(rng, 40, 55),
+                  metal_colour(rng));
+  Part inside = cavity(radius, rim.height, rim.height * u(rng, 0.7f, 0.85f), rim.albedo);
+  rim.cx = inside.cx = radius + 4;
+  parts.push_back(rim);
+  parts.push_back(inside);
+}
+
+// Centre the object on its bounding box so it turns about its middle on the rotating table; then its radius.
+void centre_parts(Tool& tool) {
+  auto& parts = tool.parts;
+  float x_min = 1e9f, x_max = -1e9f;
+  for (const Part& p : parts) {
+    const float extent = p.shape == PartShape::kRing || p.shape == PartShape::kCavity ? p.r_outer : p.length / 2;
+    x_min = std::min(x_min, p.cx - extent);
+    x_max = std::max(x_max, p.cx + extent);
+  }
+  const float shift = (x_min + x_max) / 2;
+  for (Part& p : parts) p.cx -= shift;
+  for (const Part& p : parts) tool.radius = std::max(tool.radius, std::hypot(p.cx, p.cy) + part_extent(p));
+}
+
 }  // namespace
 
 Tool build_tool(const std::string& category, Rng& rng) {
@@ -172,87 +286,18 @@ Tool build_tool(const std::string& category, Rng& rng) {
   tool.category = category;
   auto& parts = tool.parts;
   const cv::Vec3f grip = handle_colour(rng);
-  if (category == "knife") {
-    parts.push_back(handle(rng, u(rng, 110, 150), u(rng, 24, 32), grip));
-    parts.push_back(blade(rng, u(rng, 170, 220), u(rng, 30, 42), u(rng, 0.7f, 0.9f)));
-  } else if (category == "saw") {
-    parts.push_back(handle(rng, u(rng, 100, 130), u(rng, 34, 44), grip));
-    Part b = blade(rng, u(rng, 220, 270), u(rng, 55, 75), u(rng, 0.2f, 0.4f));
-    b.teeth = u(rng, 5, 8);
-    b.tooth_pitch = u(rng, 9, 13);
-    parts.push_back(b);
+  if (category == "knife" || category == "saw") {
+    add_bladed(parts, category, rng, grip);
   } else if (category == "scissors" || category == "shears") {
-    const bool shears = category == "shears";
-    const float spread = u(rng, 0.06f, 0.12f);
-    for (int side : {-1, 1}) {
-      if (shears) {
-        Part h = handle(rng, u(rng, 110, 140), u(rng, 22, 28), grip);
-        h.cx = -h.length / 2 * std::cos(spread);
-        h.cy = side * h.length / 2 * std::sin(spread) * 2.5f;
-        h.angle = -side * spread * 2.5f;
-        parts.push_back(h);
-      } else {
-        Part loop = ring(kGrasp, ranks_of(kGrasp, {{kWrapGrasp, 3}}), u(rng, 13, 18), u(rng, 26, 32),
-                         u(rng, 9, 13), grip);
-        loop.cx = -loop.r_outer - 6;
-        loop.cy = side * (loop.r_outer + 2);
-        parts.push_back(loop);
-      }
-    }
-    const float length = shears ? u(rng, 200, 240) : u(rng, 130, 170);
-    const float width = shears ? u(rng, 22, 28) : u(rng, 18, 24);
-    for (int side : {-1, 1}) {
-      Part b = blade(rng, length, width, u(rng, 0.6f, 0.8f));
-      b.angle = side * spread;
-      b.cx = length / 2 * std::cos(spread);
-      b.cy = side * length / 2 * std::sin(spread);
-      parts.push_back(b);
-    }
+    add_scissors(parts, category == "shears", rng, grip);
   } else if (category == "hammer" || category == "mallet" || category == "tenderizer") {
-    const float handle_length = u(rng, 190, 250);
-    parts.push_back(handle(rng, handle_length, u(rng, 24, 32), grip));
-    Part head;
-    if (category == "hammer") {
-      head = block(rng, u(rng, 32, 42), u(rng, 100, 130), u(rng, 32, 40), metal_colour(rng) * 0.6f);
-    } else if (category == "mallet") {
-      head = block(rng, u(rng, 60, 75), u(rng, 110, 140), u(rng, 50, 62), jitter(rng, {60, 110, 170}, 30));
-    } else {
-      head = block(rng, u(rng, 60, 75), u(rng, 60, 75), u(rng, 40, 50), metal_colour(rng) * 0.8f);
-      head.bumps = u(rng, 4, 7);
-    }
-    head.cx = head.length / 2 - 4;
-    parts.push_back(head);
+    add_pounding(parts, category, rng, grip);
   } else if (category == "spoon" || category == "scoop" || category == "trowel") {
-    const cv::Vec3f colour = rng.bernoulli(0.5) ? metal_colour(rng) : grip;
-    if (category == "spoon") {
-      parts.push_back(handle(rng, u(rng, 150, 190), u(rng, 16, 22), colour));
-      parts.push_back(dish(rng, u(rng, 70, 90), u(rng, 45, 55), u(rng, 6, 10), colour));
-    } else if (category == "scoop") {
-      parts.push_back(handle(rng, u(rng, 110, 140), u(rng, 26, 34), grip));
-      parts.push_back(dish(rng, u(rng, 110, 130), u(rng, 75, 90), u(rng, 10, 14), metal_colour(rng)));
-    } else {
-      parts.push_back(handle(rng, u(rng, 110, 140), u(rng, 26, 34), grip));
-      parts.push_back(dish(rng, u(rng, 140, 170), u(rng, 70, 85), u(rng, 6, 9), metal_colour(rng)));
-    }
+    add_scooping(parts, category, rng, grip);
   } else if (category == "shovel" || category == "turner") {
-    if (category == "shovel") {
-      parts.push_back(handle(rng, u(rng, 180, 220), u(rng, 26, 34), grip));
-      parts.push_back(plate(rng, u(rng, 120, 150), u(rng, 95, 115), metal_colour(rng) * 0.85f));
-    } else {
-      parts.push_back(handle(rng, u(rng, 150, 190), u(rng, 20, 28), grip));
-      Part p = plate(rng, u(rng, 90, 115), u(rng, 70, 90), rng.bernoulli(0.5) ? metal_colour(rng) : grip);
-      p.slots = static_cast<float>(rng.uniform_int(0, 3));
-      parts.push_back(p);
-    }
+    add_plated(parts, category, rng, grip);
   } else if (category == "ladle") {
-    parts.push_back(handle(rng, u(rng, 190, 230), u(rng, 18, 24), grip));
-    const float radius = u(rng, 45, 58);
-    Part rim = ring(kContain, ranks_of(kContain, {{kWrapGrasp, 2}}), radius, radius + 6, u(rng, 40, 55),
-                    metal_colour(rng));
-    Part inside = cavity(radius, rim.height, rim.height * u(rng, 0.7f, 0.85f), rim.albedo);
-    rim.cx = inside.cx = radius + 4;
-    parts.push_back(rim);
-    parts.push_back(inside);
+    add_ladle(parts, rng, grip);
   } else if (category == "bowl") {
     add_container(tool, rng, u(rng, 85, 110), u(rng, 6, 9), u(rng, 50, 70), false, false);
   } else if (category == "cup") {
@@ -264,17 +309,7 @@ Tool build_tool(const std::string& category, Rng& rng) {
   } else {
     throw std::invalid_argument("build_tool: unknown category '" + category + "'");
   }
-
-  // Centre the object on its bounding box so it turns about its middle on the rotating table.
-  float x_min = 1e9f, x_max = -1e9f;
-  for (const Part& p : parts) {
-    const float extent = p.shape == PartShape::kRing || p.shape == PartShape::kCavity ? p.r_outer : p.length / 2;
-    x_min = std::min(x_min, p.cx - extent);
-    x_max = std::max(x_max, p.cx + extent);
-  }
-  const float shift = (x_min + x_max) / 2;
-  for (Part& p : parts) p.cx -= shift;
-  for (const Part& p : parts) tool.radius = std::max(tool.radius, std::hypot(p.cx, p.cy) + part_extent(p));
+  centre_parts(tool);
   return tool;
 }
 
