@@ -177,12 +177,21 @@ double unit_value(T raw) {
   }
 }
 
-template <typename T>
-std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& gt) {
-  const int rows = gt.rows, cols = gt.cols;
-  // One scan: check the values, find the GT, and bound the pixels whose error E = |FG - GT| is non-zero.
+// What one scan of the two maps finds: the GT's bounds and size, and the bounds of the pixels whose error
+// E = |FG - GT| is non-zero.
+struct MapBounds {
   Box gt_box, error_box;
   int64_t gt_count = 0;
+};
+
+// One scan: check the values, find the GT, and bound the pixels whose error is non-zero.
+template <typename T>
+MapBounds scan_maps(const cv::Mat& fg, const cv::Mat& gt) {
+  const int rows = gt.rows, cols = gt.cols;
+  MapBounds bounds;
+  Box& gt_box = bounds.gt_box;
+  Box& error_box = bounds.error_box;
+  int64_t& gt_count = bounds.gt_count;
   for (int y = 0; y < rows; ++y) {
     const T* f = fg.ptr<T>(y);
     const uint8_t* g = gt.ptr<uint8_t>(y);
@@ -235,23 +244,15 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
       error_box.add(y, error_last);
     }
   }
-  if (gt_count == 0) return std::nullopt;
+  return bounds;
+}
 
-  // Working window: the Gaussian reads Et up to kRadius around the GT, and Ew is zero wherever E is zero outside
-  // the GT, so sums over this window equal the reference's sums over the whole image.
-  const Box grown = gt_box.grown(kRadius, rows, cols);
-  Box window = grown;
-  window.add(error_box);
-  const int wh = window.height(), ww = window.width();
-
-  thread_local WfbScratch s;
-  s.sq_dist.resize(static_cast<size_t>(wh) * ww);
-  s.nearest.resize(static_cast<size_t>(wh) * ww);
-  exact_edt_with_index(gt.ptr<uint8_t>(window.y0) + window.x0, gt.step[0], wh, ww, s.sq_dist.data(),
-                       s.nearest.data(), s.edt);
+// Et = the error of the nearest GT pixel (a GT pixel is its own nearest), where E there is 1 - FG.
+// s.nearest: [window] -> s.et: [grown.height(), grown.width()]
+template <typename T>
+void nearest_gt_error(const cv::Mat& fg, const Box& window, const Box& grown, WfbScratch& s) {
+  const int ww = window.width();
   auto fg_at = [&](int y, int x) { return unit_value(fg.ptr<T>(y)[x]); };
-
-  // Et = the error of the nearest GT pixel (a GT pixel is its own nearest), where E there is 1 - FG.
   const int gh = grown.height(), gw = grown.width();
   s.et.resize(static_cast<size_t>(gh) * gw);
   for (int y = grown.y0; y <= grown.y1; ++y) {
@@ -262,10 +263,13 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
       et[x - grown.x0] = 1.0 - fg_at(window.y0 + q / ww, window.x0 + q % ww);
     }
   }
+}
 
-  // EA = Et correlated with the separable 7x7 Gaussian, zero padding; only needed on GT pixels.
-  // First along rows: et_rows: [gh, GT columns], then down columns on the fly below.
-  const double* taps = wfb_gaussian_taps();
+// EA's first, row-wise half: Et correlated along rows with the Gaussian taps, zero padding outside the image's
+// `cols` columns; only the GT's columns are needed.
+// s.et: [gh, gw] -> s.et_rows: [gh, gt_box.width()]
+void correlate_rows(const double* taps, const Box& grown, const Box& gt_box, int cols, WfbScratch& s) {
+  const int gh = grown.height(), gw = grown.width();
   const int gt_w = gt_box.width();
   s.et_rows.resize(static_cast<size_t>(gh) * gt_w);
   for (int r = 0; r < gh; ++r) {
@@ -280,10 +284,14 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
       out[x - gt_box.x0] = acc;
     }
   }
+}
 
-  // Ew = min(E, EA) on the GT, E * B outside with B = 2 - exp(α·Dst); accumulate Σ_GT Ew and FPw = Σ_¬GT Ew.
-  const double alpha = std::log(0.5) / 5.0;
-  const double* b_table = false_positive_weight_table();
+// Σ_GT Ew with Ew = min(E, EA) on the GT: EA's second, column-wise half on the fly, down s.et_rows.
+template <typename T>
+double weighted_error_on_gt(const cv::Mat& fg, const cv::Mat& gt, const double* taps, const Box& grown,
+                            const Box& gt_box, const WfbScratch& s) {
+  const int rows = gt.rows;
+  const int gt_w = gt_box.width();
   double ew_on_gt = 0.0;
   for (int y = gt_box.y0; y <= gt_box.y1; ++y) {
     const T* f = fg.ptr<T>(y);
@@ -301,8 +309,17 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
       ew_on_gt += ea < error ? ea : error;
     }
   }
-  // FPw over the window, without branches (a GT or zero pixel adds +0): four partial sums so that the additions
-  // do not wait on each other. The window's largest d² is (height-1)² + (width-1)²: inside the table or not.
+  return ew_on_gt;
+}
+
+// FPw = Σ_¬GT Ew with Ew = E * B outside the GT, B = 2 - exp(α·Dst), over the window, without branches (a GT
+// or zero pixel adds +0): four partial sums so that the additions do not wait on each other. The window's
+// largest d² is (height-1)² + (width-1)²: inside the table or not.
+template <typename T>
+double weighted_false_positives(const cv::Mat& fg, const cv::Mat& gt, const Box& window, const WfbScratch& s) {
+  const int wh = window.height(), ww = window.width();
+  const double alpha = std::log(0.5) / 5.0;
+  const double* b_table = false_positive_weight_table();
   double fp_partial[4] = {0.0, 0.0, 0.0, 0.0};
   const bool tabulated = int64_t{wh - 1} * (wh - 1) + int64_t{ww - 1} * (ww - 1) < kFalsePositiveTableSize;
   for (int y = window.y0; y <= window.y1; ++y) {
@@ -315,9 +332,38 @@ std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& 
       fp_partial[x & 3] += value * b;
     }
   }
-  const double fp_weighted = (fp_partial[0] + fp_partial[1]) + (fp_partial[2] + fp_partial[3]);
+  return (fp_partial[0] + fp_partial[1]) + (fp_partial[2] + fp_partial[3]);
+}
 
-  const double gt_sum = static_cast<double>(gt_count);
+template <typename T>
+std::optional<double> weighted_fmeasure_typed(const cv::Mat& fg, const cv::Mat& gt) {
+  const int rows = gt.rows, cols = gt.cols;
+  const MapBounds bounds = scan_maps<T>(fg, gt);
+  if (bounds.gt_count == 0) return std::nullopt;
+  const Box& gt_box = bounds.gt_box;
+
+  // Working window: the Gaussian reads Et up to kRadius around the GT, and Ew is zero wherever E is zero outside
+  // the GT, so sums over this window equal the reference's sums over the whole image.
+  const Box grown = gt_box.grown(kRadius, rows, cols);
+  Box window = grown;
+  window.add(bounds.error_box);
+  const int wh = window.height(), ww = window.width();
+
+  thread_local WfbScratch s;
+  s.sq_dist.resize(static_cast<size_t>(wh) * ww);
+  s.nearest.resize(static_cast<size_t>(wh) * ww);
+  exact_edt_with_index(gt.ptr<uint8_t>(window.y0) + window.x0, gt.step[0], wh, ww, s.sq_dist.data(),
+                       s.nearest.data(), s.edt);
+  nearest_gt_error<T>(fg, window, grown, s);
+
+  // EA = Et correlated with the separable 7x7 Gaussian, zero padding; only needed on GT pixels. Ew = min(E, EA)
+  // on the GT, E * B outside.
+  const double* taps = wfb_gaussian_taps();
+  correlate_rows(taps, grown, gt_box, cols, s);
+  const double ew_on_gt = weighted_error_on_gt<T>(fg, gt, taps, grown, gt_box, s);
+  const double fp_weighted = weighted_false_positives<T>(fg, gt, window, s);
+
+  const double gt_sum = static_cast<double>(bounds.gt_count);
   const double tp_weighted = gt_sum - ew_on_gt;
   const double recall = 1.0 - ew_on_gt / gt_sum;
   const double precision = tp_weighted / (kWfbEps + tp_weighted + fp_weighted);
