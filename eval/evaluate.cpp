@@ -96,16 +96,76 @@ class FramePipeline {
   std::vector<std::thread> threads_;  // last: started when everything above exists
 };
 
-}  // namespace
-
-nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptions& options) {
-  if (options.out_dir.empty()) throw std::invalid_argument("evaluate: no output folder");
-  const train::Experiment& ex = predictor.experiment();
+// The dataset as evaluation reads it: the side asked for (or the config's), whole frames, unflipped, uncached.
+datasets::DatasetOptions evaluation_data_options(const train::Experiment& ex, const EvaluationOptions& options) {
   datasets::DatasetOptions data_options = ex.data;
   data_options.flip = false;
   data_options.object_zoom = 0;  // frames are scored whole (a zoomed second pass is the Predictor's)
   data_options.cache_dir.clear();  // the Predictor preprocesses each frame as it would a camera's
   data_options.side = datasets::parse_side(options.side.empty() ? ex.eval.side : options.side);
+  return data_options;
+}
+
+// What the report says about the run: the method and its switches, the weights, and the data scored.
+RunInfo run_info(const train::Predictor& predictor, const datasets::UmdDataset& data,
+                 const datasets::DatasetOptions& data_options) {
+  const train::Experiment& ex = predictor.experiment();
+  RunInfo info;
+  info.method = ex.model.variant_name();
+  info.variant = {{"attention", ex.model.attention}, {"attribute", ex.model.attribute},
+                  {"mask_loss", ex.model.mask_loss}, {"multi", ex.model.multi},
+                  {"config", ex.config_path.string()}, {"weights", predictor.weights().string()}};
+  // Only class-aware runs say their detector, so objectness runs' variants read as they always have.
+  if (ex.model.class_aware()) info.variant["detector"] = ex.model.detector;
+  info.data_kind = datasets::data_kind_of(data.root());
+  info.split = data_options.split.name;
+  info.side = datasets::side_name(data_options.side);
+  return info;
+}
+
+// A predicted frame as the report scores it; for a ranked run its rank maps and predicted maps are moved out.
+EvalImage scored_image(const datasets::FrameRecord& record, PredictedFrame& frame, bool ranked) {
+  datasets::RawFrame& raw = frame.raw;
+  train::Prediction& prediction = frame.prediction;
+  EvalImage scored;
+  scored.id = record.id;
+  scored.pred_label = prediction.label;
+  scored.gt_label = raw.label;
+  if (ranked) {
+    // Multi's ranked maps combine its rank branches; the others' probability maps are their ranked output.
+    scored.prob = std::move(prediction.ranked.empty() ? prediction.probability : prediction.ranked);
+    scored.gt_rank = std::move(raw.ranks);
+  }
+  return scored;
+}
+
+// The summary at the end of the log: each affordance's weighted F-measure and their average, a class-aware
+// run's detection accuracy, the inference speed.
+void log_summary(std::ostream& log, const nlohmann::json& scores, const RunInfo& info, size_t count,
+                 const DetectionAccuracy* detection_accuracy, double inference_seconds,
+                 const std::filesystem::path& eval_dir) {
+  log << "\nweighted F-measure (" << info.side << ", " << count << " images):\n";
+  for (const auto& key : affordance_keys()) {
+    const auto& v = scores["fmeasure"][std::string(key)];
+    log << "  " << key << ": " << (v.is_null() ? std::string("-") : std::to_string(v.get<double>())) << "\n";
+  }
+  const auto& avg = scores["fmeasure"]["average"];
+  log << "  average: " << (avg.is_null() ? std::string("-") : std::to_string(avg.get<double>())) << "\n";
+  if (detection_accuracy)
+    log << "\ndetection accuracy (" << info.side << ", IoU >= " << detection_accuracy->iou_threshold()
+        << "; accuracy: the best-scoring overlapping detection has the object's class; top-1 frame: the frame's "
+        << "top detection has it):\n"
+        << detection_accuracy->table();
+  log << "inference " << count / std::max(1e-9, inference_seconds) << " images/s; results in " << eval_dir.string()
+      << "\n";
+}
+
+}  // namespace
+
+nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptions& options) {
+  if (options.out_dir.empty()) throw std::invalid_argument("evaluate: no output folder");
+  const train::Experiment& ex = predictor.experiment();
+  const datasets::DatasetOptions data_options = evaluation_data_options(ex, options);
   const datasets::UmdDataset data(data_options);
   const int limit = options.limit >= 0 ? options.limit : ex.eval.limit;
   const size_t count = limit > 0 ? std::min<size_t>(data.size(), static_cast<size_t>(limit)) : data.size();
@@ -113,17 +173,8 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
     throw std::runtime_error("eval: the " + datasets::side_name(data_options.side) +
                              " side of the split has no frames (" + data.root() + ")");
 
-  RunInfo info;
-  info.method = ex.model.variant_name();
-  info.variant = {{"attention", ex.model.attention}, {"attribute", ex.model.attribute},
-                  {"mask_loss", ex.model.mask_loss}, {"multi", ex.model.multi},
-                  {"config", ex.config_path.string()}, {"weights", predictor.weights().string()}};
-  // Only class-aware runs say their detector, so objectness runs' variants read as they always have.
+  const RunInfo info = run_info(predictor, data, data_options);
   const bool class_aware = ex.model.class_aware();
-  if (class_aware) info.variant["detector"] = ex.model.detector;
-  info.data_kind = datasets::data_kind_of(data.root());
-  info.split = data_options.split.name;
-  info.side = datasets::side_name(data_options.side);
   ReportOptions report_options;
   report_options.legacy_umd_averaging = options.legacy_umd_averaging;
   const int overlays = options.overlays >= 0 ? options.overlays : ex.eval.overlays;
@@ -161,28 +212,17 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
   for (size_t i = 0; i < count; ++i) {
     const datasets::FrameRecord& record = data.frame(i);
     PredictedFrame frame = pipeline.take(i);
-    datasets::RawFrame& raw = frame.raw;
-    train::Prediction& prediction = frame.prediction;
-    inference_seconds += prediction.seconds;
+    inference_seconds += frame.prediction.seconds;
     if (class_aware) {
       // The frame's object: the tight box of its labelled pixels, as corners inclusive like the detections'.
-      const Box extent = datasets::tight_box(raw.label);
+      const Box extent = datasets::tight_box(frame.raw.label);
       if (extent[2] > extent[0] && extent[3] > extent[1])
         detection_accuracy.add_frame({extent[0], extent[1], extent[2] - 1.0f, extent[3] - 1.0f},
-                                     record.category_index, prediction.objects);
-    }
-    EvalImage scored;
-    scored.id = record.id;
-    scored.pred_label = prediction.label;
-    scored.gt_label = raw.label;
-    if (ranked) {
-      // Multi's ranked maps combine its rank branches; the others' probability maps are their ranked output.
-      scored.prob = std::move(prediction.ranked.empty() ? prediction.probability : prediction.ranked);
-      scored.gt_rank = std::move(raw.ranks);
+                                     record.category_index, frame.prediction.objects);
     }
     const bool overlay = report_options.overlay_every > 0 && i % report_options.overlay_every == 0;
-    report.add_image(std::move(scored), overlay ? raw.bgr : cv::Mat());
-    if (progress) progress->update(static_cast<int64_t>(i + 1), {}, std::nan(""), prediction.seconds);
+    report.add_image(scored_image(record, frame, ranked), overlay ? frame.raw.bgr : cv::Mat());
+    if (progress) progress->update(static_cast<int64_t>(i + 1), {}, std::nan(""), frame.prediction.seconds);
   }
   if (progress) progress->finish();
   nlohmann::json extra = {{"timing", {{"inference_seconds", inference_seconds},
@@ -194,22 +234,9 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
     detection_accuracy.write_csv(report.eval_dir());
   }
   const nlohmann::json scores = report.finish(extra);
-  if (log) {
-    *log << "\nweighted F-measure (" << info.side << ", " << count << " images):\n";
-    for (const auto& key : affordance_keys()) {
-      const auto& v = scores["fmeasure"][std::string(key)];
-      *log << "  " << key << ": " << (v.is_null() ? std::string("-") : std::to_string(v.get<double>())) << "\n";
-    }
-    const auto& avg = scores["fmeasure"]["average"];
-    *log << "  average: " << (avg.is_null() ? std::string("-") : std::to_string(avg.get<double>())) << "\n";
-    if (class_aware)
-      *log << "\ndetection accuracy (" << info.side << ", IoU >= " << detection_accuracy.iou_threshold()
-           << "; accuracy: the best-scoring overlapping detection has the object's class; top-1 frame: the frame's "
-           << "top detection has it):\n"
-           << detection_accuracy.table();
-    *log << "inference " << count / std::max(1e-9, inference_seconds) << " images/s; results in "
-         << report.eval_dir().string() << "\n";
-  }
+  if (log)
+    log_summary(*log, scores, info, count, class_aware ? &detection_accuracy : nullptr, inference_seconds,
+                report.eval_dir());
   return scores;
 }
 
