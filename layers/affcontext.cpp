@@ -313,6 +313,112 @@ Tensor mirror_image(const Tensor& image) {
   return out;
 }
 
+// Each RoI's detection score and class: for a class-aware detector its best non-background class and that
+// class's probability, else class 1 (object) and the objectness.
+struct RoiScores {
+  std::vector<float> scores;
+  std::vector<int> classes;
+};
+
+RoiScores score_rois(const AffContextConfig& c, const DetectionOutput& det) {
+  RoiScores out;
+  std::vector<float>& scores = out.scores;
+  std::vector<int>& classes = out.classes;
+  if (c.class_aware()) {
+    const Tensor probabilities = softmax(det.classification, 1).value();  // [N, K]
+    const int64_t k_classes = probabilities.size(1);
+    for (int64_t i = 0; i < probabilities.size(0); ++i) {
+      const float* p = probabilities.data() + i * k_classes;
+      const int best = static_cast<int>(std::max_element(p + 1, p + k_classes) - p);
+      classes.push_back(best);
+      scores.push_back(p[best]);
+    }
+  } else {
+    scores = object_probabilities(det.classification.value());
+    classes.assign(scores.size(), 1);
+  }
+  return out;
+}
+
+// Each RoI's detected box: its proposal moved by the regression deltas ([N, 4] or [N, 4K]), clipped to the
+// height x width image.
+std::vector<Box> decode_detection_boxes(const AffContextConfig& c, const Tensor& deltas, const std::vector<Box>& rois,
+                                        const std::vector<int>& classes, int height, int width) {
+  const int64_t stride = deltas.size(1);
+  const BoxNormalization norm;
+  std::vector<Box> boxes(rois.size());
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    // Class-specific deltas: the RoI's class's four columns (the object's, 4..7, for objectness).
+    const int64_t column = c.class_specific_bbox ? 4 * static_cast<int64_t>(classes[i]) : 0;
+    BoxDelta d{};
+    for (int k = 0; k < 4; ++k) d[k] = deltas[static_cast<int64_t>(i) * stride + column + k];
+    boxes[i] = clip_box(decode_box(rois[i], norm.denormalize(d)), height, width);
+  }
+  return boxes;
+}
+
+// The detections kept: NMS, then those scoring at least the threshold, or among the keep_top best.
+std::vector<int> choose_detections(const AffContextConfig& c, const std::vector<Box>& boxes,
+                                   const std::vector<float>& scores) {
+  // One class-agnostic NMS over every RoI's score, for both detectors: a UMD frame shows one object, and two
+  // boxes of different classes on one object would paste its masks twice and let the zoom pass pick either.
+  std::vector<int> keep = nms(boxes, scores, static_cast<float>(c.test_nms), c.max_detections);
+  std::vector<int> chosen;
+  for (size_t k = 0; k < keep.size(); ++k)
+    if (scores[keep[k]] >= c.score_threshold || static_cast<int>(k) < c.keep_top) chosen.push_back(keep[k]);
+  return chosen;
+}
+
+// Where a detection's M x M maps go in the output maps: its box in output pixels, the whole-pixel size its maps
+// are resized to, and the part of that inside the maps (empty: nothing to paste).
+struct PasteBox {
+  Box box;
+  cv::Size size;
+  cv::Rect roi;
+};
+
+PasteBox paste_box(const Box& image_box, float image_scale, int out_h, int out_w) {
+  Box b = image_box;
+  for (float& v : b) v /= image_scale;
+  b = clip_box(b, out_h, out_w);
+  const int x1 = static_cast<int>(std::floor(b[0])), y1 = static_cast<int>(std::floor(b[1]));
+  const int x2 = static_cast<int>(std::ceil(b[2])), y2 = static_cast<int>(std::ceil(b[3]));
+  const int bw = std::max(1, x2 - x1 + 1), bh = std::max(1, y2 - y1 + 1);
+  return {b, cv::Size(bw, bh), cv::Rect(x1, y1, std::min(bw, out_w - x1), std::min(bh, out_h - y1))};
+}
+
+// Channel `channel` of detection `d` of maps: [D, C, M, M], bilinearly resized to the box, cropped to its roi.
+cv::Mat resized_to_box(const Tensor& maps, int64_t d, int channel, const PasteBox& paste) {
+  const int channels = static_cast<int>(maps.size(1)), m = static_cast<int>(maps.size(2));
+  const cv::Mat map(m, m, CV_32FC1, const_cast<float*>(maps.data() + (d * channels + channel) * m * m));
+  cv::Mat resized;
+  cv::resize(map, resized, paste.size, 0, 0, cv::INTER_LINEAR);
+  return resized(cv::Rect(0, 0, paste.roi.width, paste.roi.height));
+}
+
+// probs: [D, 8, M, M], detection d's into its box: the background by min, each affordance by max.
+void paste_mask_maps(const Tensor& probs, int64_t d, const PasteBox& paste, cv::Mat& background,
+                     std::vector<cv::Mat>& probability) {
+  for (int k = 0; k < MaskBranch::kMaskClasses; ++k) {
+    const cv::Mat pasted = resized_to_box(probs, d, k, paste);
+    if (k == 0) {
+      cv::Mat target = background(paste.roi);
+      cv::min(target, pasted, target);
+    } else {
+      cv::Mat target = probability[k - 1](paste.roi);
+      cv::max(target, pasted, target);
+    }
+  }
+}
+
+// Multi's ranked: [D, 7, M, M], detection d's into its box, each affordance by max.
+void paste_ranked_maps(const Tensor& ranked, int64_t d, const PasteBox& paste, std::vector<cv::Mat>& ranked_maps) {
+  for (int a = 0; a < kNumAffordances; ++a) {
+    cv::Mat target = ranked_maps[a](paste.roi);
+    cv::max(target, resized_to_box(ranked, d, a, paste), target);
+  }
+}
+
 }  // namespace
 
 Tensor combine_rank_probabilities(const std::vector<Tensor>& probs) {
@@ -420,38 +526,11 @@ AffContext::PastedMaps AffContext::paste_detections(const Tensor& image, float i
   timer.restart(part(&ForwardProfile::detection));
   const DetectionOutput det = detection_->forward(roi_align(features, proposals.boxes, ro), unused_rng);
   timer.restart(part(&ForwardProfile::targets));
-  std::vector<float> scores;
-  std::vector<int> classes;  // each RoI's class: 1 (object), or its best non-background class
-  if (c.class_aware()) {
-    const Tensor probabilities = softmax(det.classification, 1).value();  // [N, K]
-    const int64_t k_classes = probabilities.size(1);
-    for (int64_t i = 0; i < probabilities.size(0); ++i) {
-      const float* p = probabilities.data() + i * k_classes;
-      const int best = static_cast<int>(std::max_element(p + 1, p + k_classes) - p);
-      classes.push_back(best);
-      scores.push_back(p[best]);
-    }
-  } else {
-    scores = object_probabilities(det.classification.value());
-    classes.assign(scores.size(), 1);
-  }
-  const Tensor& deltas = det.deltas.value();
-  const int64_t stride = deltas.size(1);
-  const BoxNormalization norm;
-  std::vector<Box> boxes(proposals.boxes.size());
-  for (size_t i = 0; i < boxes.size(); ++i) {
-    // Class-specific deltas: the RoI's class's four columns (the object's, 4..7, for objectness).
-    const int64_t column = c.class_specific_bbox ? 4 * static_cast<int64_t>(classes[i]) : 0;
-    BoxDelta d{};
-    for (int k = 0; k < 4; ++k) d[k] = deltas[static_cast<int64_t>(i) * stride + column + k];
-    boxes[i] = clip_box(decode_box(proposals.boxes[i], norm.denormalize(d)), height, width);
-  }
-  // One class-agnostic NMS over every RoI's score, for both detectors: a UMD frame shows one object, and two
-  // boxes of different classes on one object would paste its masks twice and let the zoom pass pick either.
-  std::vector<int> keep = nms(boxes, scores, static_cast<float>(c.test_nms), c.max_detections);
-  std::vector<int> chosen;
-  for (size_t k = 0; k < keep.size(); ++k)
-    if (scores[keep[k]] >= c.score_threshold || static_cast<int>(k) < c.keep_top) chosen.push_back(keep[k]);
+  const RoiScores roi_scores = score_rois(c, det);
+  const std::vector<float>& scores = roi_scores.scores;
+  const std::vector<int>& classes = roi_scores.classes;
+  const std::vector<Box> boxes = decode_detection_boxes(c, det.deltas.value(), proposals.boxes, classes, height, width);
+  const std::vector<int> chosen = choose_detections(c, boxes, scores);
   if (chosen.empty()) return maps;
 
   std::vector<Box> det_boxes;
@@ -467,47 +546,19 @@ AffContext::PastedMaps AffContext::paste_detections(const Tensor& image, float i
   std::optional<Tensor> ranked;
   if (c.multi) ranked = combine_rank_probabilities(branch_probs);
   timer.restart(part(&ForwardProfile::targets));
-  const int m = static_cast<int>(probs.size(2));
 
   // Paste each detection's 8 probability maps into its box (bilinear), combining detections by max for the
   // affordances and by min for the background (infer() takes the per-pixel argmax).
   for (size_t d = 0; d < chosen.size(); ++d) {
-    Box b = det_boxes[d];
-    for (float& v : b) v /= image_scale;
-    b = clip_box(b, out_h, out_w);
-    const int x1 = static_cast<int>(std::floor(b[0])), y1 = static_cast<int>(std::floor(b[1]));
-    const int x2 = static_cast<int>(std::ceil(b[2])), y2 = static_cast<int>(std::ceil(b[3]));
-    const int bw = std::max(1, x2 - x1 + 1), bh = std::max(1, y2 - y1 + 1);
-    const cv::Rect roi(x1, y1, std::min(bw, out_w - x1), std::min(bh, out_h - y1));
+    const PasteBox paste = paste_box(det_boxes[d], image_scale, out_h, out_w);
     Detection detection;
-    detection.box = b;
+    detection.box = paste.box;
     detection.score = scores[chosen[d]];
     if (c.class_aware()) detection.category = classes[chosen[d]] - 1;
     maps.detections.push_back(detection);
-    if (roi.width <= 0 || roi.height <= 0) continue;
-    for (int k = 0; k < MaskBranch::kMaskClasses; ++k) {
-      const cv::Mat channel(m, m, CV_32FC1,
-                            const_cast<float*>(probs.data() + (static_cast<int64_t>(d) * MaskBranch::kMaskClasses + k) * m * m));
-      cv::Mat resized;
-      cv::resize(channel, resized, cv::Size(bw, bh), 0, 0, cv::INTER_LINEAR);
-      const cv::Mat pasted = resized(cv::Rect(0, 0, roi.width, roi.height));
-      if (k == 0) {
-        cv::Mat target = maps.background(roi);
-        cv::min(target, pasted, target);
-      } else {
-        cv::Mat target = maps.probability[k - 1](roi);
-        cv::max(target, pasted, target);
-      }
-    }
-    if (ranked)
-      for (int a = 0; a < kNumAffordances; ++a) {
-        const cv::Mat channel(m, m, CV_32FC1,
-                              const_cast<float*>(ranked->data() + (static_cast<int64_t>(d) * kNumAffordances + a) * m * m));
-        cv::Mat resized;
-        cv::resize(channel, resized, cv::Size(bw, bh), 0, 0, cv::INTER_LINEAR);
-        cv::Mat target = maps.ranked[a](roi);
-        cv::max(target, resized(cv::Rect(0, 0, roi.width, roi.height)), target);
-      }
+    if (paste.roi.width <= 0 || paste.roi.height <= 0) continue;
+    paste_mask_maps(probs, static_cast<int64_t>(d), paste, maps.background, maps.probability);
+    if (ranked) paste_ranked_maps(*ranked, static_cast<int64_t>(d), paste, maps.ranked);
   }
   return maps;
 }
