@@ -289,6 +289,119 @@ std::string header_name(const Builder& b, const Sexpr& root, const std::string& 
   return b.name(h.items[1], "a " + kind + " name");
 }
 
+// A domain section outside the subset is named as unsupported where it is written; an unknown one as unknown.
+void reject_unknown_domain_sections(const Builder& b,
+                                    const std::vector<std::pair<std::string, const Sexpr*>>& parts) {
+  for (const auto& [key, s] : parts) {
+    static const std::set<std::string> kKnown = {":requirements", ":types", ":constants", ":predicates",
+                                                 ":action"};
+    if (kKnown.count(key)) continue;
+    if (key == ":functions") b.fail(*s, "numeric fluents (:functions) are outside the supported PDDL subset");
+    if (key == ":durative-action") b.fail(*s, "durative actions are outside the supported PDDL subset");
+    if (key == ":derived") b.fail(*s, "derived predicates (:derived) are outside the supported PDDL subset");
+    if (key == ":constraints") b.fail(*s, "constraints are outside the supported PDDL subset");
+    b.fail(*s, "unknown or unsupported domain section " + key);
+  }
+}
+
+// The (:types ...) section: each declared type and its parent, in the order first named. A parent named only
+// after a dash is declared implicitly (under object), as planners commonly allow; declaring it explicitly later
+// may still give it a parent of its own.
+std::vector<TypedName> declared_types(const Builder& b, const Sexpr& section) {
+  std::map<std::string, std::string> parent;
+  std::set<std::string> implicit;
+  std::vector<std::string> order;
+  for (const TypedName& t : b.typed_list(section, 1, false, nullptr)) {
+    auto declare = [&](const std::string& type, const std::string& up, bool is_implicit) {
+      if (type == "object") return;
+      const auto it = parent.find(type);
+      if (it == parent.end()) {
+        parent[type] = up;
+        order.push_back(type);
+        if (is_implicit) implicit.insert(type);
+      } else if (!is_implicit) {
+        if (implicit.erase(type)) {
+          it->second = up;
+        } else if (it->second != up) {
+          b.fail(section, "type '" + type + "' declared with two parents ('" + it->second + "' and '" + up + "')");
+        }
+      }
+    };
+    if (t.name == "object" && t.type != "object") b.fail(section, "type 'object' is the root and has no parent");
+    declare(t.type, "object", true);
+    declare(t.name, t.type, false);
+  }
+  for (const std::string& type : order) {  // a cycle would make every walk up the hierarchy endless
+    std::string t = type;
+    for (size_t steps = 0; t != "object"; ++steps) {
+      if (steps > parent.size()) b.fail(section, "the type hierarchy has a cycle through '" + type + "'");
+      t = parent.at(t);
+    }
+  }
+  std::vector<TypedName> types;
+  for (const std::string& type : order) types.push_back({type, parent.at(type)});
+  return types;
+}
+
+// The (:predicates ...) section: each declaration in order; `signatures` gets each by name, for the formulas.
+std::vector<PredicateSignature> declared_predicates(const Builder& b, const Sexpr& section, const TypeHierarchy& types,
+                                                    std::unordered_map<std::string, Signature>& signatures) {
+  std::vector<PredicateSignature> out;
+  for (size_t k = 1; k < section.items.size(); ++k) {
+    const Sexpr& p = b.list(section.items[k], "a predicate declaration (name ?x - type ...)");
+    if (p.items.empty()) b.fail(p, "empty predicate declaration");
+    PredicateSignature sig;
+    sig.name = b.name(p.items[0], "a predicate name");
+    if (kReserved.count(sig.name)) b.fail(p.items[0], "'" + sig.name + "' is reserved and cannot name a predicate");
+    sig.parameters = b.typed_list(p, 1, true, &types);
+    if (!signatures.emplace(sig.name, Signature{sig.parameters}).second)
+      b.fail(p, "predicate '" + sig.name + "' declared twice");
+    out.push_back(std::move(sig));
+  }
+  return out;
+}
+
+// One (:action name :parameters (...) :precondition ... :effect ...) section; its formulas may name the
+// predicates, the domain's constants and the action's parameters. `action_names`: those before it, so that a
+// repeated name is reported before anything in the action's body.
+ActionSchema action_schema(const FormulaBuilder& b, const Sexpr& section,
+                           const std::unordered_map<std::string, Signature>& predicates,
+                           const std::unordered_set<std::string>& constant_names, const TypeHierarchy& types,
+                           std::set<std::string>& action_names) {
+  if (section.items.size() < 2) b.fail(section, "an action needs a name");
+  ActionSchema a;
+  a.name = b.name(section.items[1], "an action name");
+  if (!action_names.insert(a.name).second) b.fail(section.items[1], "action '" + a.name + "' declared twice");
+  const Sexpr* precondition = nullptr;
+  const Sexpr* effect = nullptr;
+  std::set<std::string> keys;
+  for (size_t k = 2; k < section.items.size(); k += 2) {
+    const Sexpr& key_expr = section.items[k];
+    if (key_expr.is_list || key_expr.atom.empty() || key_expr.atom[0] != ':')
+      b.fail(key_expr, "expected :parameters, :precondition or :effect");
+    if (!keys.insert(key_expr.atom).second) b.fail(key_expr, key_expr.atom + " appears twice");
+    if (k + 1 >= section.items.size()) b.fail(key_expr, key_expr.atom + " has no value");
+    const Sexpr& value = section.items[k + 1];
+    if (key_expr.atom == ":parameters") {
+      a.parameters = b.typed_list(b.list(value, "a parameter list"), 0, true, &types);
+      std::set<std::string> unique;
+      for (const TypedName& p : a.parameters)
+        if (!unique.insert(p.name).second) b.fail(value, "parameter " + p.name + " declared twice");
+    } else if (key_expr.atom == ":precondition") {
+      precondition = &value;
+    } else if (key_expr.atom == ":effect") {
+      effect = &value;
+    } else {
+      b.fail(key_expr, "unsupported action key " + key_expr.atom);
+    }
+  }
+  Context ctx{&predicates, &constant_names, &types, {}};
+  for (const TypedName& p : a.parameters) ctx.scope.push_back(p.name);
+  if (precondition) a.precondition = b.formula(*precondition, ctx);
+  if (effect) a.effect = b.effect(*effect, ctx);
+  return a;
+}
+
 std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read PDDL file '" + path.string() + "'");
@@ -310,53 +423,9 @@ Domain parse_domain(const std::string& text, const std::string& source) {
       if (k == key) return s;
     return nullptr;
   };
-  for (const auto& [key, s] : parts) {
-    static const std::set<std::string> kKnown = {":requirements", ":types", ":constants", ":predicates",
-                                                 ":action"};
-    if (kKnown.count(key)) continue;
-    if (key == ":functions") b.fail(*s, "numeric fluents (:functions) are outside the supported PDDL subset");
-    if (key == ":durative-action") b.fail(*s, "durative actions are outside the supported PDDL subset");
-    if (key == ":derived") b.fail(*s, "derived predicates (:derived) are outside the supported PDDL subset");
-    if (key == ":constraints") b.fail(*s, "constraints are outside the supported PDDL subset");
-    b.fail(*s, "unknown or unsupported domain section " + key);
-  }
+  reject_unknown_domain_sections(b, parts);
   if (const Sexpr* s = section(":requirements")) d.requirements = b.requirements(*s);
-
-  // Types: a parent named only after a dash is declared implicitly (under object), as planners commonly allow;
-  // declaring it explicitly later may still give it a parent of its own.
-  std::map<std::string, std::string> parent;
-  std::set<std::string> implicit;
-  std::vector<std::string> order;
-  if (const Sexpr* s = section(":types")) {
-    for (const TypedName& t : b.typed_list(*s, 1, false, nullptr)) {
-      auto declare = [&](const std::string& type, const std::string& up, bool is_implicit) {
-        if (type == "object") return;
-        const auto it = parent.find(type);
-        if (it == parent.end()) {
-          parent[type] = up;
-          order.push_back(type);
-          if (is_implicit) implicit.insert(type);
-        } else if (!is_implicit) {
-          if (implicit.erase(type)) {
-            it->second = up;
-          } else if (it->second != up) {
-            b.fail(*s, "type '" + type + "' declared with two parents ('" + it->second + "' and '" + up + "')");
-          }
-        }
-      };
-      if (t.name == "object" && t.type != "object") b.fail(*s, "type 'object' is the root and has no parent");
-      declare(t.type, "object", true);
-      declare(t.name, t.type, false);
-    }
-    for (const std::string& type : order) {  // a cycle would make every walk up the hierarchy endless
-      std::string t = type;
-      for (size_t steps = 0; t != "object"; ++steps) {
-        if (steps > parent.size()) b.fail(*s, "the type hierarchy has a cycle through '" + type + "'");
-        t = parent.at(t);
-      }
-    }
-  }
-  for (const std::string& type : order) d.types.push_back({type, parent.at(type)});
+  if (const Sexpr* s = section(":types")) d.types = declared_types(b, *s);
   const TypeHierarchy types(d.types);
 
   std::unordered_set<std::string> constant_names;
@@ -368,55 +437,12 @@ Domain parse_domain(const std::string& text, const std::string& source) {
   }
 
   std::unordered_map<std::string, Signature> predicates;
-  if (const Sexpr* s = section(":predicates")) {
-    for (size_t k = 1; k < s->items.size(); ++k) {
-      const Sexpr& p = b.list(s->items[k], "a predicate declaration (name ?x - type ...)");
-      if (p.items.empty()) b.fail(p, "empty predicate declaration");
-      PredicateSignature sig;
-      sig.name = b.name(p.items[0], "a predicate name");
-      if (kReserved.count(sig.name)) b.fail(p.items[0], "'" + sig.name + "' is reserved and cannot name a predicate");
-      sig.parameters = b.typed_list(p, 1, true, &types);
-      if (!predicates.emplace(sig.name, Signature{sig.parameters}).second)
-        b.fail(p, "predicate '" + sig.name + "' declared twice");
-      d.predicates.push_back(std::move(sig));
-    }
-  }
+  if (const Sexpr* s = section(":predicates")) d.predicates = declared_predicates(b, *s, types, predicates);
 
   std::set<std::string> action_names;
   for (const auto& [key, s] : parts) {
     if (key != ":action") continue;
-    if (s->items.size() < 2) b.fail(*s, "an action needs a name");
-    ActionSchema a;
-    a.name = b.name(s->items[1], "an action name");
-    if (!action_names.insert(a.name).second) b.fail(s->items[1], "action '" + a.name + "' declared twice");
-    const Sexpr* precondition = nullptr;
-    const Sexpr* effect = nullptr;
-    std::set<std::string> keys;
-    for (size_t k = 2; k < s->items.size(); k += 2) {
-      const Sexpr& key_expr = s->items[k];
-      if (key_expr.is_list || key_expr.atom.empty() || key_expr.atom[0] != ':')
-        b.fail(key_expr, "expected :parameters, :precondition or :effect");
-      if (!keys.insert(key_expr.atom).second) b.fail(key_expr, key_expr.atom + " appears twice");
-      if (k + 1 >= s->items.size()) b.fail(key_expr, key_expr.atom + " has no value");
-      const Sexpr& value = s->items[k + 1];
-      if (key_expr.atom == ":parameters") {
-        a.parameters = b.typed_list(b.list(value, "a parameter list"), 0, true, &types);
-        std::set<std::string> unique;
-        for (const TypedName& p : a.parameters)
-          if (!unique.insert(p.name).second) b.fail(value, "parameter " + p.name + " declared twice");
-      } else if (key_expr.atom == ":precondition") {
-        precondition = &value;
-      } else if (key_expr.atom == ":effect") {
-        effect = &value;
-      } else {
-        b.fail(key_expr, "unsupported action key " + key_expr.atom);
-      }
-    }
-    Context ctx{&predicates, &constant_names, &types, {}};
-    for (const TypedName& p : a.parameters) ctx.scope.push_back(p.name);
-    if (precondition) a.precondition = b.formula(*precondition, ctx);
-    if (effect) a.effect = b.effect(*effect, ctx);
-    d.actions.push_back(std::move(a));
+    d.actions.push_back(action_schema(b, *s, predicates, constant_names, types, action_names));
   }
   return d;
 }
