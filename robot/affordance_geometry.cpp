@@ -149,6 +149,97 @@ void fit_rim(const std::vector<Eigen::Vector3d>& points, double floor_z, Afforda
   g->rim_centre = Eigen::Vector3d(g->top_centre.x() + centre.x(), g->top_centre.y() + centre.y(), g->top_z);
 }
 
+// The points' centroid, the top of the region (a high quantile of z), the centre of the points near that top,
+// and the rim fitted to those.
+void measure_top(const std::vector<Eigen::Vector3d>& p, double n, const GeometryOptions& options,
+                 AffordanceGeometry* g) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& x : p) mean += x;
+  mean /= n;
+  g->centroid = mean;
+  std::vector<double> z(p.size());
+  for (size_t i = 0; i < p.size(); ++i) z[i] = p[i].z();
+  g->top_z = quantile(z, options.top_percentile);
+  int in_top = 0;
+  for (const auto& x : p)
+    if (x.z() >= g->top_z - options.top_band_m) {
+      g->top_centre += x;
+      ++in_top;
+    }
+  g->top_centre /= in_top;  // at least the points at or above the quantile
+  fit_rim(p, g->top_z - options.top_band_m, g);
+}
+
+// The points' covariances about their mean: horizontal (the base's xy plane, z is up there) and in 3D.
+struct Spread {
+  Eigen::Matrix2d horizontal;
+  Eigen::Matrix3d full;
+};
+
+Spread spread_about(const std::vector<Eigen::Vector3d>& p, const Eigen::Vector3d& mean, double n) {
+  Eigen::Matrix2d cov2 = Eigen::Matrix2d::Zero();
+  Eigen::Matrix3d cov3 = Eigen::Matrix3d::Zero();
+  for (const auto& x : p) {
+    const Eigen::Vector3d d = x - mean;
+    cov2 += d.head<2>() * d.head<2>().transpose();
+    cov3 += d * d.transpose();
+  }
+  cov2 /= n;
+  cov3 /= n;
+  return {cov2, cov3};
+}
+
+// The horizontal axis: the major direction of the horizontal spread (pointing to +x), the extents along and
+// across it, and whether the spread is elongated enough to have an axis at all.
+void fit_horizontal_axis(const std::vector<Eigen::Vector3d>& p, const Eigen::Vector3d& mean,
+                         const Eigen::Matrix2d& cov2, const std::string& name, const GeometryOptions& options,
+                         AffordanceGeometry* g) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig2(cov2);
+  const double major = eig2.eigenvalues()[1], minor = eig2.eigenvalues()[0];
+  g->spread_ratio = major > 0 ? std::max(0.0, minor) / major : 1.0;
+  Eigen::Vector2d a2 = eig2.eigenvectors().col(1);
+  if (a2.x() < 0 || (a2.x() == 0 && a2.y() < 0)) a2 = -a2;
+  g->axis = Eigen::Vector3d(a2.x(), a2.y(), 0);
+  const Eigen::Vector3d across = Eigen::Vector3d::UnitZ().cross(g->axis);
+  double lo = 1e300, hi = -1e300, lo_x = 1e300, hi_x = -1e300;
+  for (const auto& x : p) {
+    const double t = (x - mean).dot(g->axis), s = (x - mean).dot(across);
+    lo = std::min(lo, t), hi = std::max(hi, t);
+    lo_x = std::min(lo_x, s), hi_x = std::max(hi_x, s);
+  }
+  g->extent_along = hi - lo;
+  g->extent_across = hi_x - lo_x;
+  if (g->spread_ratio > options.max_spread_ratio) {
+    g->axis_status = GeometryStatus::kDegenerateAxis;
+    std::ostringstream s;
+    s << name << ": no axis: the horizontal spread is near-isotropic (eigenvalue ratio " << g->spread_ratio << " > "
+      << options.max_spread_ratio << ")";
+    g->axis_message = s.str();
+  } else {
+    g->axis_status = GeometryStatus::kOk;
+  }
+}
+
+// The 3D axis: the major direction of the full spread (turned to agree with the horizontal axis) and the
+// segment the points span along it.
+void fit_3d_axis(const std::vector<Eigen::Vector3d>& p, const Eigen::Vector3d& mean, const Eigen::Matrix3d& cov3,
+                 AffordanceGeometry* g) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig3(cov3);
+  const Eigen::Vector3d l3 = eig3.eigenvalues();
+  g->spread_ratio_3d = l3[2] > 0 ? std::max(0.0, l3[1]) / l3[2] : 1.0;
+  Eigen::Vector3d a3 = eig3.eigenvectors().col(2);
+  const double agree = a3.dot(g->axis);
+  if (agree < 0 || (agree == 0 && a3.z() < 0)) a3 = -a3;
+  g->axis_3d = a3;
+  double lo3 = 1e300, hi3 = -1e300;
+  for (const auto& x : p) {
+    const double t = (x - mean).dot(a3);
+    lo3 = std::min(lo3, t), hi3 = std::max(hi3, t);
+  }
+  g->segment_start = mean + lo3 * a3;
+  g->segment_end = mean + hi3 * a3;
+}
+
 }  // namespace
 
 AffordanceGeometry affordance_geometry(const ObjectRegion& object, int affordance, const cv::Mat& label,
@@ -185,73 +276,11 @@ AffordanceGeometry affordance_geometry(const ObjectRegion& object, int affordanc
   g.status = GeometryStatus::kOk;
   const auto& p = points.base;
   const double n = static_cast<double>(p.size());
-
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& x : p) mean += x;
-  mean /= n;
-  g.centroid = mean;
-  std::vector<double> z(p.size());
-  for (size_t i = 0; i < p.size(); ++i) z[i] = p[i].z();
-  g.top_z = quantile(z, options.top_percentile);
-  int in_top = 0;
-  for (const auto& x : p)
-    if (x.z() >= g.top_z - options.top_band_m) {
-      g.top_centre += x;
-      ++in_top;
-    }
-  g.top_centre /= in_top;  // at least the points at or above the quantile
-  fit_rim(p, g.top_z - options.top_band_m, &g);
-
-  // Horizontal: the base's xy plane (z is up there).
-  Eigen::Matrix2d cov2 = Eigen::Matrix2d::Zero();
-  Eigen::Matrix3d cov3 = Eigen::Matrix3d::Zero();
-  for (const auto& x : p) {
-    const Eigen::Vector3d d = x - mean;
-    cov2 += d.head<2>() * d.head<2>().transpose();
-    cov3 += d * d.transpose();
-  }
-  cov2 /= n;
-  cov3 /= n;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig2(cov2);
-  const double major = eig2.eigenvalues()[1], minor = eig2.eigenvalues()[0];
-  g.spread_ratio = major > 0 ? std::max(0.0, minor) / major : 1.0;
-  Eigen::Vector2d a2 = eig2.eigenvectors().col(1);
-  if (a2.x() < 0 || (a2.x() == 0 && a2.y() < 0)) a2 = -a2;
-  g.axis = Eigen::Vector3d(a2.x(), a2.y(), 0);
-  const Eigen::Vector3d across = Eigen::Vector3d::UnitZ().cross(g.axis);
-  double lo = 1e300, hi = -1e300, lo_x = 1e300, hi_x = -1e300;
-  for (const auto& x : p) {
-    const double t = (x - mean).dot(g.axis), s = (x - mean).dot(across);
-    lo = std::min(lo, t), hi = std::max(hi, t);
-    lo_x = std::min(lo_x, s), hi_x = std::max(hi_x, s);
-  }
-  g.extent_along = hi - lo;
-  g.extent_across = hi_x - lo_x;
-  if (g.spread_ratio > options.max_spread_ratio) {
-    g.axis_status = GeometryStatus::kDegenerateAxis;
-    std::ostringstream s;
-    s << name << ": no axis: the horizontal spread is near-isotropic (eigenvalue ratio " << g.spread_ratio << " > "
-      << options.max_spread_ratio << ")";
-    g.axis_message = s.str();
-  } else {
-    g.axis_status = GeometryStatus::kOk;
-  }
-
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig3(cov3);
-  const Eigen::Vector3d l3 = eig3.eigenvalues();
-  g.spread_ratio_3d = l3[2] > 0 ? std::max(0.0, l3[1]) / l3[2] : 1.0;
-  Eigen::Vector3d a3 = eig3.eigenvectors().col(2);
-  const double agree = a3.dot(g.axis);
-  if (agree < 0 || (agree == 0 && a3.z() < 0)) a3 = -a3;
-  g.axis_3d = a3;
-  double lo3 = 1e300, hi3 = -1e300;
-  for (const auto& x : p) {
-    const double t = (x - mean).dot(a3);
-    lo3 = std::min(lo3, t), hi3 = std::max(hi3, t);
-  }
-  g.segment_start = mean + lo3 * a3;
-  g.segment_end = mean + hi3 * a3;
-
+  measure_top(p, n, options, &g);
+  const Eigen::Vector3d mean = g.centroid;
+  const Spread spread = spread_about(p, mean, n);
+  fit_horizontal_axis(p, mean, spread.horizontal, name, options, &g);
+  fit_3d_axis(p, mean, spread.full, &g);
   if (table.found) {
     g.height_status = GeometryStatus::kOk;
     g.height_centroid = table.height(mean);
