@@ -98,6 +98,105 @@ nlohmann::json pose_json(const Eigen::Isometry3d& pose) {
           {"matrix", pose_to_json(pose)}};
 }
 
+// perceive()'s preconditions: one size for the label map and the depth, and a target for the tasks that need one.
+void check_request(const train::Prediction& prediction, const cv::Mat& depth_mm, const ActRequest& request) {
+  if (prediction.label.empty() || prediction.label.size() != depth_mm.size())
+    throw std::invalid_argument("act: the label map and the depth must be of one size");
+  if (task_needs_target(request.task) && !request.target)
+    throw std::invalid_argument(std::string("act: ") + task_name(request.task) +
+                                " needs a target point in the base frame (--target x,y,z: " +
+                                (request.task == Task::kPound ? "the peg's top" : request.task == Task::kCut
+                                                                                     ? "a point of the string"
+                                                                                     : "the beans") + ")");
+}
+
+// The first (most confident) detection with at least min_pixels pixels of each needed affordance; -1: none.
+int first_detection_with(const train::Prediction& prediction, const std::vector<int>& needed, int min_pixels) {
+  int object = -1;
+  for (size_t i = 0; i < prediction.objects.size() && object < 0; ++i) {
+    bool enough = true;
+    for (int id : needed) enough = enough && prediction.objects[i].pixels[id - 1] >= min_pixels;
+    if (enough) object = static_cast<int>(i);
+  }
+  return object;
+}
+
+// Why the geometry gives no target: what was looked for, and why it is not there.
+struct GeometryFailure {
+  std::string what, why;
+};
+
+// How the TCP holds what the arm carries, into `carry`: the grasp target of the detected object (out.grasp) for
+// a task that grasps first; else, for a place (out.place), the object to place.
+std::optional<GeometryFailure> hold_pose(int first_affordance, const ActOptions& o, ActOutcome& out,
+                                         Eigen::Isometry3d* carry) {
+  if (first_affordance == kGrasp || first_affordance == kWrapGrasp) {
+    out.grasp = grasp_target(out.geometry, first_affordance);
+    if (!out.grasp->ok()) return GeometryFailure{"grasp", out.grasp->message};
+    *carry = out.grasp->base_from_tcp;
+  } else {
+    // A place: the arm holds the object to place (the paper's cuboid) at the orientation of a top-down grasp
+    // along the base's x axis.
+    carry->linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;  // TCP z down, y across
+    out.place = place_target(out.geometry, first_affordance, o.targets);
+    if (!out.place->ok())
+      return GeometryFailure{affordance_name(first_affordance) + " place point", out.place->message};
+  }
+  return std::nullopt;
+}
+
+// out.target, the point the primitive goes to first: the grasp or place position, or for a tool task the
+// request's target once the tool's functional point (out.functional) or cutting edge (out.edge) is found.
+std::optional<GeometryFailure> locate_task_target(const ActRequest& request, ActOutcome& out) {
+  switch (request.task) {
+    case Task::kGrasp:
+    case Task::kWrapGrasp:
+      out.target = out.grasp->position;
+      break;
+    case Task::kContain:
+    case Task::kSupport:
+      out.target = out.place->position;
+      break;
+    case Task::kPound:
+      out.functional = functional_point(out.geometry, kPound, &*out.grasp);
+      if (!out.functional->ok()) return GeometryFailure{"pound point", out.functional->message};
+      out.target = *request.target;
+      break;
+    case Task::kCut:
+      out.edge = cut_edge(out.geometry, &*out.grasp);
+      if (!out.edge->ok()) return GeometryFailure{"cut edge", out.edge->message};
+      out.target = *request.target;
+      break;
+    case Task::kScoop:
+      out.functional = functional_point(out.geometry, kScoop, &*out.grasp);
+      if (!out.functional->ok()) return GeometryFailure{"scoop point", out.functional->message};
+      out.target = *request.target;
+      break;
+  }
+  return std::nullopt;
+}
+
+// The task's primitive for a grasp (or carry) pose, from the targets perceive() found in `out`. Throws
+// std::invalid_argument where the geometry cannot give it.
+std::optional<Primitive> build_primitive(const ActRequest& request, const ActOutcome& out, const ActOptions& o,
+                                         const Eigen::Isometry3d& grasp) {
+  switch (request.task) {
+    case Task::kGrasp:
+    case Task::kWrapGrasp: return pick(grasp, o.primitives);
+    case Task::kContain: return place_in(grasp, out.place->position, o.held_point, o.primitives);
+    case Task::kSupport: return place_on(grasp, out.place->position, o.held_point, o.primitives);
+    case Task::kPound: return pound(grasp, out.functional->point, *request.target, o.primitives);
+    case Task::kCut:
+      return cut(grasp, out.edge->midpoint, out.edge->direction, *request.target, o.primitives);
+    case Task::kScoop: {
+      const Eigen::Vector3d destination = request.destination ? *request.destination
+                                                              : Eigen::Vector3d(*request.target + Eigen::Vector3d(0, 0.15, 0));
+      return scoop(grasp, out.functional->point, *request.target, destination, o.primitives);
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 Task parse_task(const std::string& name) {
@@ -164,14 +263,7 @@ ObjectGeometry detection_geometry(const train::Prediction& prediction, int objec
 
 ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm, const Camera& camera_in,
                     const ActRequest& request, const ActConfig& config, std::map<int, ObjectGeometry>* geometry_cache) {
-  if (prediction.label.empty() || prediction.label.size() != depth_mm.size())
-    throw std::invalid_argument("act: the label map and the depth must be of one size");
-  if (task_needs_target(request.task) && !request.target)
-    throw std::invalid_argument(std::string("act: ") + task_name(request.task) +
-                                " needs a target point in the base frame (--target x,y,z: " +
-                                (request.task == Task::kPound ? "the peg's top" : request.task == Task::kCut
-                                                                                     ? "a point of the string"
-                                                                                     : "the beans") + ")");
+  check_request(prediction, depth_mm, request);
   const Camera camera = camera_in.resized(depth_mm.cols, depth_mm.rows);
   const ActOptions& o = config.act;
   ActOutcome out;
@@ -179,11 +271,7 @@ ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm
 
   // Perception: the most confident detection with enough pixels of every affordance the task needs.
   const std::vector<int> needed = needed_affordances(request.task);
-  for (size_t i = 0; i < prediction.objects.size() && out.object < 0; ++i) {
-    bool enough = true;
-    for (int id : needed) enough = enough && prediction.objects[i].pixels[id - 1] >= o.min_pixels;
-    if (enough) out.object = static_cast<int>(i);
-  }
+  out.object = first_detection_with(prediction, needed, o.min_pixels);
   if (out.object < 0) {
     std::string list;
     for (int id : needed) list += (list.empty() ? "" : " and ") + affordance_name(id);
@@ -207,64 +295,13 @@ ActOutcome perceive(const train::Prediction& prediction, const cv::Mat& depth_mm
     return out;
   };
   Eigen::Isometry3d carry = Eigen::Isometry3d::Identity();
-  if (needed.front() == kGrasp || needed.front() == kWrapGrasp) {
-    out.grasp = grasp_target(out.geometry, needed.front());
-    if (!out.grasp->ok()) return fail_geometry("grasp", out.grasp->message);
-    carry = out.grasp->base_from_tcp;
-  } else {
-    // A place: the arm holds the object to place (the paper's cuboid) at the orientation of a top-down grasp
-    // along the base's x axis.
-    carry.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;  // TCP z down, y across
-    out.place = place_target(out.geometry, needed.front(), o.targets);
-    if (!out.place->ok()) return fail_geometry(affordance_name(needed.front()) + " place point", out.place->message);
-  }
-  // The primitive for a grasp (or carry) pose; built twice, the second time with the gripper turned half a turn.
-  const auto build = [&](const Eigen::Isometry3d& grasp) -> std::optional<Primitive> {
-    switch (request.task) {
-      case Task::kGrasp:
-      case Task::kWrapGrasp: return pick(grasp, o.primitives);
-      case Task::kContain: return place_in(grasp, out.place->position, o.held_point, o.primitives);
-      case Task::kSupport: return place_on(grasp, out.place->position, o.held_point, o.primitives);
-      case Task::kPound: return pound(grasp, out.functional->point, *request.target, o.primitives);
-      case Task::kCut:
-        return cut(grasp, out.edge->midpoint, out.edge->direction, *request.target, o.primitives);
-      case Task::kScoop: {
-        const Eigen::Vector3d destination = request.destination ? *request.destination
-                                                                : Eigen::Vector3d(*request.target + Eigen::Vector3d(0, 0.15, 0));
-        return scoop(grasp, out.functional->point, *request.target, destination, o.primitives);
-      }
-    }
-    return std::nullopt;
-  };
-  switch (request.task) {
-    case Task::kGrasp:
-    case Task::kWrapGrasp:
-      out.target = out.grasp->position;
-      break;
-    case Task::kContain:
-    case Task::kSupport:
-      out.target = out.place->position;
-      break;
-    case Task::kPound:
-      out.functional = functional_point(out.geometry, kPound, &*out.grasp);
-      if (!out.functional->ok()) return fail_geometry("pound point", out.functional->message);
-      out.target = *request.target;
-      break;
-    case Task::kCut:
-      out.edge = cut_edge(out.geometry, &*out.grasp);
-      if (!out.edge->ok()) return fail_geometry("cut edge", out.edge->message);
-      out.target = *request.target;
-      break;
-    case Task::kScoop:
-      out.functional = functional_point(out.geometry, kScoop, &*out.grasp);
-      if (!out.functional->ok()) return fail_geometry("scoop point", out.functional->message);
-      out.target = *request.target;
-      break;
-  }
+  if (const auto failure = hold_pose(needed.front(), o, out, &carry)) return fail_geometry(failure->what, failure->why);
+  if (const auto failure = locate_task_target(request, out)) return fail_geometry(failure->what, failure->why);
+  // The primitive for the carry pose, and again with the gripper turned half a turn.
   const Eigen::Isometry3d flipped = half_turned(carry);
   try {
-    out.primitive = *build(carry);
-    out.flipped = build(flipped);
+    out.primitive = *build_primitive(request, out, o, carry);
+    out.flipped = build_primitive(request, out, o, flipped);
   } catch (const std::invalid_argument& e) {  // e.g. a cut edge with no horizontal direction to slice along
     return fail_geometry(std::string(task_name(request.task)) + " primitive", e.what());
   }
