@@ -102,6 +102,13 @@ struct Trainer::State {
   }
   double lr_at(int64_t p) const { return schedule->lr_at(p / ex.solver.base_batch) * lr_scale; }
   std::string where_checkpoints() const { return "; the last good checkpoint is in " + checkpoints.folder().string(); }
+  // step()'s parts: this rank's images forward and backward, their loss terms summed into `sums` (returns why
+  // it failed, empty when it did not); the ranks' agreement on how the iteration went; the iteration's log row.
+  std::string forward_backward(Batch& fetched, int64_t iteration, std::vector<double>& sums);
+  std::vector<int64_t> agree(const std::string& failure, bool short_batch,
+                             std::chrono::steady_clock::time_point step_start);
+  void log_iteration(const std::vector<double>& sums, double lr, double grad_norm,
+                     std::chrono::steady_clock::time_point step_start);
   // Every rank must hold the same parameters (after the broadcast, a resume, and at each checkpoint).
   void check_replicas(const std::string& when) const {
     if (comm.size() == 1) return;
@@ -277,64 +284,88 @@ void Trainer::start() {
   s.t0 = std::chrono::steady_clock::now();
 }
 
+std::string Trainer::State::forward_backward(Batch& fetched, int64_t iteration, std::vector<double>& sums) {
+  std::string failure;
+  try {
+    if (options.before_step) options.before_step(iteration, fetched.images);
+    // Each image's loss is scaled by 1 / (images over all ranks): the ranks' summed gradients are the mean.
+    const double loss_scale = 1.0 / static_cast<double>(batch);
+    for (int64_t i = 0; i < ims; ++i) {
+      datasets::UmdSample sample = std::move(fetched.images[static_cast<size_t>(i)]);
+      Rng rng(image_seed(ex.seed, position + comm.rank() * ims + i));
+      if (ex.scale_jitter_min != 1.f || ex.scale_jitter_max != 1.f) {
+        // Log-uniform, so zooming in and out by the same ratio are equally likely.
+        const double factor = std::exp(rng.uniform(std::log(ex.scale_jitter_min), std::log(ex.scale_jitter_max)));
+        sample = datasets::zoom_sample(sample, static_cast<float>(factor));
+      }
+      const Tensor image = sample.image.reshape({1, 3, sample.image.size(1), sample.image.size(2)});
+      const LossTerms losses = model.forward_train(image, sample.scale, ground_truth_of(sample), rng);
+      for (size_t t = 0; t < terms.size(); ++t) {
+        const std::string& term = terms[t];
+        const double v = term == "total" ? losses.total.item() : losses.value(term);
+        if (!std::isfinite(v)) {
+          failure = "train: loss term '" + term + "' is " + (std::isnan(v) ? "NaN" : "infinite") + " at iteration " +
+                    iteration_text(iteration) + " (image " + sample.id + ")" + where_checkpoints();
+          break;
+        }
+        sums[t] += v;
+      }
+      if (!failure.empty()) break;
+      (loss_scale == 1.0 ? losses.total : mul_scalar(losses.total, loss_scale)).backward();
+    }
+    // On one process the optimiser finds a non-finite gradient; over ranks the sum would hide whose it was.
+    if (failure.empty() && comm.size() > 1) {
+      const std::string bad = averager->first_non_finite();
+      if (!bad.empty())
+        failure = "train: the gradient of '" + bad + "' is not finite (NaN or inf) at iteration " +
+                  iteration_text(iteration) + where_checkpoints();
+    }
+  } catch (const std::exception& e) {
+    failure = std::string(e.what()) + " (iteration " + iteration_text(iteration) + ")" + where_checkpoints();
+  }
+  return failure;
+}
+
+// The ranks agree: who failed (rank + 1, the highest), whether a batch ran short, whether a stop was asked for,
+// and which parameters have gradients anywhere.
+std::vector<int64_t> Trainer::State::agree(const std::string& failure, bool short_batch,
+                                           std::chrono::steady_clock::time_point step_start) {
+  std::vector<int64_t> agreement = {failure.empty() ? 0 : comm.rank() + 1, short_batch ? 1 : 0,
+                                    train::stop_requested() ? 1 : 0};
+  const std::vector<int64_t> defined = averager->defined_flags();
+  agreement.insert(agreement.end(), defined.begin(), defined.end());
+  const auto ta = std::chrono::steady_clock::now();
+  comm.allreduce_max(agreement.data(), agreement.size());
+  compute_seconds += std::chrono::duration<double>(ta - step_start).count();
+  wait_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count();
+  return agreement;
+}
+
+// The logged losses: means over the images of the iteration, all ranks'.
+void Trainer::State::log_iteration(const std::vector<double>& sums, double lr, double grad_norm,
+                                   std::chrono::steady_clock::time_point step_start) {
+  std::vector<double> values;
+  std::vector<std::pair<std::string, double>> named;
+  for (size_t t = 0; t < terms.size(); ++t) {
+    values.push_back(sums[t] / static_cast<double>(batch));
+    named.emplace_back(terms[t], values.back());
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count();
+  values.push_back(grad_norm);
+  if (loss_log) loss_log->append(iteration, values, lr, seconds);
+  progress->update(iteration, named, lr, seconds);
+}
+
 bool Trainer::step(Batch batch) {
   State& s = *s_;
-  const Experiment& ex = s.ex;
   const Communicator& comm = s.comm;
   const auto ti = std::chrono::steady_clock::now();
   const int64_t iteration = s.iteration + 1;
   std::string failure = batch.error;
   const bool short_batch = failure.empty() && static_cast<int64_t>(batch.images.size()) < s.ims;
   std::vector<double> sums(s.terms.size(), 0.0);
-  if (failure.empty() && !short_batch) {
-    try {
-      if (s.options.before_step) s.options.before_step(iteration, batch.images);
-      // Each image's loss is scaled by 1 / (images over all ranks): the ranks' summed gradients are the mean.
-      const double loss_scale = 1.0 / static_cast<double>(s.batch);
-      for (int64_t i = 0; i < s.ims; ++i) {
-        datasets::UmdSample sample = std::move(batch.images[static_cast<size_t>(i)]);
-        Rng rng(image_seed(ex.seed, s.position + comm.rank() * s.ims + i));
-        if (ex.scale_jitter_min != 1.f || ex.scale_jitter_max != 1.f) {
-          // Log-uniform, so zooming in and out by the same ratio are equally likely.
-          const double factor = std::exp(rng.uniform(std::log(ex.scale_jitter_min), std::log(ex.scale_jitter_max)));
-          sample = datasets::zoom_sample(sample, static_cast<float>(factor));
-        }
-        const Tensor image = sample.image.reshape({1, 3, sample.image.size(1), sample.image.size(2)});
-        const LossTerms losses = s.model.forward_train(image, sample.scale, ground_truth_of(sample), rng);
-        for (size_t t = 0; t < s.terms.size(); ++t) {
-          const std::string& term = s.terms[t];
-          const double v = term == "total" ? losses.total.item() : losses.value(term);
-          if (!std::isfinite(v)) {
-            failure = "train: loss term '" + term + "' is " + (std::isnan(v) ? "NaN" : "infinite") + " at iteration " +
-                      iteration_text(iteration) + " (image " + sample.id + ")" + s.where_checkpoints();
-            break;
-          }
-          sums[t] += v;
-        }
-        if (!failure.empty()) break;
-        (loss_scale == 1.0 ? losses.total : mul_scalar(losses.total, loss_scale)).backward();
-      }
-      // On one process the optimiser finds a non-finite gradient; over ranks the sum would hide whose it was.
-      if (failure.empty() && comm.size() > 1) {
-        const std::string bad = s.averager->first_non_finite();
-        if (!bad.empty())
-          failure = "train: the gradient of '" + bad + "' is not finite (NaN or inf) at iteration " +
-                    iteration_text(iteration) + s.where_checkpoints();
-      }
-    } catch (const std::exception& e) {
-      failure = std::string(e.what()) + " (iteration " + iteration_text(iteration) + ")" + s.where_checkpoints();
-    }
-  }
-  // The ranks agree: who failed (rank + 1, the highest), whether a batch ran short, whether a stop was asked for,
-  // and which parameters have gradients anywhere.
-  std::vector<int64_t> agreement = {failure.empty() ? 0 : comm.rank() + 1, short_batch ? 1 : 0,
-                                    train::stop_requested() ? 1 : 0};
-  const std::vector<int64_t> defined = s.averager->defined_flags();
-  agreement.insert(agreement.end(), defined.begin(), defined.end());
-  const auto ta = std::chrono::steady_clock::now();
-  comm.allreduce_max(agreement.data(), agreement.size());
-  s.compute_seconds += std::chrono::duration<double>(ta - ti).count();
-  s.wait_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count();
+  if (failure.empty() && !short_batch) failure = s.forward_backward(batch, iteration, sums);
+  const std::vector<int64_t> agreement = s.agree(failure, short_batch, ti);
   s.stop_anywhere = agreement[2] != 0;
   if (agreement[0] != 0) {
     s.sgd.zero_grad();
@@ -368,17 +399,7 @@ bool Trainer::step(Batch batch) {
   s.iteration = iteration;
   ++s.done_here;
   s.position = s.advance(s.position);
-  // The logged losses: means over the images of the iteration, all ranks'.
-  std::vector<double> values;
-  std::vector<std::pair<std::string, double>> named;
-  for (size_t t = 0; t < s.terms.size(); ++t) {
-    values.push_back(sums[t] / static_cast<double>(s.batch));
-    named.emplace_back(s.terms[t], values.back());
-  }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - ti).count();
-  values.push_back(step_stats.grad_norm);
-  if (s.loss_log) s.loss_log->append(s.iteration, values, lr, seconds);
-  s.progress->update(s.iteration, named, lr, seconds);
+  s.log_iteration(sums, lr, step_stats.grad_norm, ti);
   return true;
 }
 
