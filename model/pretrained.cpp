@@ -116,8 +116,11 @@ std::string ImportReport::text() const {
   return out.str();
 }
 
-ImportReport import_pretrained(const std::filesystem::path& file, const AffContextConfig& config,
-                               const std::vector<NamedParameter>& params, PretrainedFormat format) {
+namespace {
+
+// ImageNet filters respond to the mean-subtracted input in raw 0..255 units: a backbone that first divides by
+// input_std would feed them something else.
+void check_input_scaling(const std::filesystem::path& file, const AffContextConfig& config) {
   if (config.input_std != 1.0) {
     std::ostringstream v;
     v << config.input_std;
@@ -126,8 +129,9 @@ ImportReport import_pretrained(const std::filesystem::path& file, const AffConte
                           "backbone would divide it by " + v.str() + " first; set model.input_std: 1 (the "
                           "from-scratch scaling is for He-initialised networks only)");
   }
-  if (format == PretrainedFormat::kAuto) format = detect_pretrained_format(file);
-  if (format == PretrainedFormat::kAffctx) return import_affctx(file, params);
+}
+
+Vgg16File read_vgg16(const std::filesystem::path& file, PretrainedFormat format) {
   Vgg16File vgg;
   switch (format) {
     case PretrainedFormat::kCaffe: vgg = read_caffe_vgg16(file); break;
@@ -135,14 +139,26 @@ ImportReport import_pretrained(const std::filesystem::path& file, const AffConte
     case PretrainedFormat::kTorchvision: vgg = read_torchvision_vgg16(file, input_means()); break;
     default: break;
   }
+  return vgg;
+}
 
-  ImportReport report;
-  report.source = file;
-  report.format = format;
-  report.notes = vgg.notes;
+// What matching the file's layers to import_table() decided: the copies to make once every check has passed,
+// our parameters they fill, the file's tensors they use, and why the import is refused (empty: it is not).
+struct LayerMatch {
   std::set<std::string> filled, used;
-  std::vector<std::pair<const Variable*, const Tensor*>> copies;  // only once every check passed
+  std::vector<std::pair<const Variable*, const Tensor*>> copies;
   std::vector<std::string> refusals;
+};
+
+// A required layer (the backbone's) that is absent or of another shape refuses the import; an optional one
+// (fc6, fc7) is reported in report.kept. What will be filled goes into report.filled.
+LayerMatch match_layers(const Vgg16File& vgg, const std::vector<NamedParameter>& params,
+                        const AffContextConfig& config, PretrainedFormat format, ImportReport& report) {
+  LayerMatch match;
+  std::set<std::string>& filled = match.filled;
+  std::set<std::string>& used = match.used;
+  std::vector<std::pair<const Variable*, const Tensor*>>& copies = match.copies;
+  std::vector<std::string>& refusals = match.refusals;
   std::vector<std::string> width_mismatches;  // one message for all of them: they have one cause
   for (const Target& t : import_table()) {
     const auto layer = vgg.layers.find(t.layer);
@@ -192,16 +208,11 @@ ImportReport import_pretrained(const std::filesystem::path& file, const AffConte
       << " changes VGG-16's widths; set model.backbone_width: 1 (ImageNet VGG-16 is width 1)";
     refusals.push_back(m.str());
   }
-  if (!refusals.empty()) throw PretrainedError(file.string() + ": cannot import into this network: " + join(refusals, "; "));
-  for (const auto& [param, value] : copies) copy_into_parameter(*param, *value);
+  return match;
+}
 
-  for (const auto& [name, var] : params)
-    if (!filled.count(name) && !std::any_of(report.kept.begin(), report.kept.end(),
-                                            [&](const auto& k) { return k.first == name; }))
-      report.kept.emplace_back(name, "not part of VGG-16");
-  for (const std::string& name : vgg.tensors)
-    if (!used.count(name)) report.unused.push_back(name);
-
+// What the report notes about how the imported filters will see this network's input and features.
+void add_input_notes(PretrainedFormat format, const AffContextConfig& config, ImportReport& report) {
   if (format == PretrainedFormat::kCaffe || format == PretrainedFormat::kKeras) {
     char note[300];
     std::snprintf(note, sizeof note,
@@ -217,6 +228,33 @@ ImportReport import_pretrained(const std::filesystem::path& file, const AffConte
     report.notes.push_back("model.backbone_pools is " + std::to_string(config.backbone_pools) +
                            ": conv" + std::to_string(config.backbone_pools + 1) +
                            "_1 onwards see a finer grid than in ImageNet training (VGG-16 has 4 pools there)");
+}
+
+}  // namespace
+
+ImportReport import_pretrained(const std::filesystem::path& file, const AffContextConfig& config,
+                               const std::vector<NamedParameter>& params, PretrainedFormat format) {
+  check_input_scaling(file, config);
+  if (format == PretrainedFormat::kAuto) format = detect_pretrained_format(file);
+  if (format == PretrainedFormat::kAffctx) return import_affctx(file, params);
+  const Vgg16File vgg = read_vgg16(file, format);
+
+  ImportReport report;
+  report.source = file;
+  report.format = format;
+  report.notes = vgg.notes;
+  const LayerMatch match = match_layers(vgg, params, config, format, report);
+  if (!match.refusals.empty())
+    throw PretrainedError(file.string() + ": cannot import into this network: " + join(match.refusals, "; "));
+  for (const auto& [param, value] : match.copies) copy_into_parameter(*param, *value);
+
+  for (const auto& [name, var] : params)
+    if (!match.filled.count(name) && !std::any_of(report.kept.begin(), report.kept.end(),
+                                                  [&](const auto& k) { return k.first == name; }))
+      report.kept.emplace_back(name, "not part of VGG-16");
+  for (const std::string& name : vgg.tensors)
+    if (!match.used.count(name)) report.unused.push_back(name);
+  add_input_notes(format, config, report);
   return report;
 }
 
