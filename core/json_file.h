@@ -1,4 +1,4 @@
-// Reading a JSON file with errors that name it (the project's JSON inputs: scene files, detections, kept states,
+// Reading a JSON file and its values with errors that name them (the project's JSON inputs: scene files, detections, kept states,
 // calibration pairs).
 #pragma once
 
@@ -12,5 +12,9 @@ namespace affctx {
 // The parsed file. A file that cannot be read is std::runtime_error "<file>: cannot read <what>"; text that is not
 // JSON (NaN and Infinity are not) is std::runtime_error "<file>: not JSON: <parser's message>".
 nlohmann::json read_json_file(const std::filesystem::path& file, const std::string& what = "the file");
+
+// A finite number; otherwise std::invalid_argument "<where>: expected a number, got <value>" or "<where>: not a
+// finite number".
+double finite_json_number(const nlohmann::json& value, const std::string& where);
 
 }  // namespace affctx

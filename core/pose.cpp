@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/json_file.h"
 #include "core/rotation.h"
 
 namespace affctx {
@@ -11,13 +12,6 @@ namespace {
 
 [[noreturn]] void fail(const std::string& where, const std::string& what) {
   throw std::invalid_argument(where + ": " + what);
-}
-
-double finite_number(const nlohmann::json& value, const std::string& where) {
-  if (!value.is_number()) fail(where, "expected a number, got " + value.dump());
-  const double v = value.get<double>();
-  if (!std::isfinite(v)) fail(where, "not a finite number");
-  return v;
 }
 
 }  // namespace
@@ -44,7 +38,7 @@ nlohmann::json vec3_to_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.
 Eigen::Vector3d vec3_from_json(const nlohmann::json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 3) fail(where, "expected [x, y, z], got " + j.dump());
   Eigen::Vector3d v;
-  for (int i = 0; i < 3; ++i) v[i] = finite_number(j[i], where + "[" + std::to_string(i) + "]");
+  for (int i = 0; i < 3; ++i) v[i] = finite_json_number(j[i], where + "[" + std::to_string(i) + "]");
   return v;
 }
 
@@ -63,10 +57,10 @@ Pose pose_from_json(const nlohmann::json& j, const std::string& where) {
       if (!row.is_array() || row.size() != 4)
         fail(where, "expected four rows of four numbers (row " + std::to_string(r) + " is " + row.dump() + ")");
       for (int c = 0; c < 4; ++c)
-        m(r, c) = finite_number(row[c], where + "[" + std::to_string(r) + "][" + std::to_string(c) + "]");
+        m(r, c) = finite_json_number(row[c], where + "[" + std::to_string(r) + "][" + std::to_string(c) + "]");
     }
   } else if (j.is_array() && j.size() == 16) {
-    for (int k = 0; k < 16; ++k) m(k / 4, k % 4) = finite_number(j[k], where + "[" + std::to_string(k) + "]");
+    for (int k = 0; k < 16; ++k) m(k / 4, k % 4) = finite_json_number(j[k], where + "[" + std::to_string(k) + "]");
   } else {
     fail(where, "expected a 4x4 row-major matrix (four rows of four numbers, or sixteen numbers)");
   }

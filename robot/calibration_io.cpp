@@ -12,19 +12,13 @@
 
 #include "robot/kinematics.h"
 #include "core/atomic_file.h"
+#include "core/json_file.h"
 
 namespace affctx::arm {
 namespace {
 
 [[noreturn]] void fail(const std::string& where, const std::string& message) {
   throw std::invalid_argument(where + ": " + message);
-}
-
-double finite_number(const nlohmann::json& value, const std::string& where) {
-  if (!value.is_number()) fail(where, "expected a number, got " + value.dump());
-  const double v = value.get<double>();
-  if (!std::isfinite(v)) fail(where, "not a finite number");
-  return v;
 }
 
 // An inline "arm" object becomes the YAML node parse_arm_model reads, so both spellings share one reader.
@@ -99,7 +93,7 @@ CalibrationInput read_calibration_pairs(const std::filesystem::path& file, const
                                     input.arm.name + "\"");
       Eigen::VectorXd q(input.arm.dof());
       for (int k = 0; k < input.arm.dof(); ++k)
-        q[k] = finite_number(joints[k], where + ".joints[" + std::to_string(k) + "]");
+        q[k] = finite_json_number(joints[k], where + ".joints[" + std::to_string(k) + "]");
       pair.base_from_tcp = forward_kinematics(input.arm, q);
     } else {
       pair.base_from_tcp = pose_from_json(item["base_from_tcp"], where + ".base_from_tcp");
