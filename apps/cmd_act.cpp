@@ -10,7 +10,6 @@
 #include <memory>
 #include <sstream>
 
-
 #include "apps/arm_frame.h"
 #include "apps/command.h"
 #include "robot/act.h"

@@ -56,7 +56,6 @@ cv::Mat read_depth(const std::string& path) {
   return depth;
 }
 
-
 }  // namespace
 
 cv::Mat read_label_file(const std::string& path, int width, int height) {

@@ -13,8 +13,6 @@
 
 namespace affctx::datasets {
 
-
-
 DepthMode parse_depth_mode(const std::string& text) {
   if (text == "minmax") return DepthMode::kMinMax;
   if (text == "fixed") return DepthMode::kFixed;

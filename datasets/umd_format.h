@@ -20,7 +20,6 @@ namespace affctx::datasets {
 constexpr int kUmdWidth = 640;
 constexpr int kUmdHeight = 480;
 
-
 // One tool category: its name, the affordances its parts carry (label ids, ascending) and the number of frames
 // of the real dataset (for tables that compare against the paper).
 struct CategoryInfo {

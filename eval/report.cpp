@@ -96,7 +96,6 @@ cv::Mat render_comparison(const cv::Mat& bgr, const cv::Mat& pred_label, const c
   return both;
 }
 
-
 nlohmann::json scores_to_json(const RunInfo& info, size_t images, const ProtocolTable& fmeasure,
                               const std::optional<ProtocolTable>& ranked, bool legacy_umd_averaging) {
   nlohmann::json j;

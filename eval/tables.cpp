@@ -26,7 +26,6 @@ struct Layout {
   std::vector<std::string> notes;  // note i belongs to our row marked [i + 1]
 };
 
-
 std::string to_markdown(const Layout& t) {
   std::ostringstream md;
   md << "### " << t.title << "\n\n|";
@@ -86,7 +85,6 @@ std::string mark(const std::string& yes_no, TableFormat format) {
   if (yes_no == "yes") return format == TableFormat::latex ? "\\checkmark" : "✓";
   return "";
 }
-
 
 // paper_tables.csv's `table` key, the paper's caption, and whether the table has the ablation's columns.
 struct TableSpec {

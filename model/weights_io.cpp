@@ -75,7 +75,6 @@ void write_string_attribute(const std::filesystem::path& path, hid_t location, c
     fail(path, "cannot write attribute '" + key + "'");
 }
 
-
 std::string read_string_attribute(const std::filesystem::path& path, hid_t attribute, const std::string& key) {
   H5Handle type(H5Aget_type(attribute), H5Tclose);
   if (H5Tget_class(type.get()) != H5T_STRING) return {};  // non-string metadata written by other tools: skipped

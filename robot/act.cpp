@@ -91,7 +91,6 @@ ActOptions parse_act(const YAML::Node& node, const std::string& file) {
 
 std::string affordance_name(int id) { return affctx::affordance_names().at(static_cast<size_t>(id)); }
 
-
 nlohmann::json pose_json(const Eigen::Isometry3d& pose) {
   const Eigen::Quaterniond q(pose.linear());
   return {{"position", vec3_to_json(pose.translation())}, {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}},

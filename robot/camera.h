@@ -59,7 +59,6 @@ struct Camera {
 Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
                           const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
 
-
 // A YAML `camera:` section; every key is optional:
 //   width, height              image size (640 x 480)
 //   fx, fy, cx, cy             pixels at width x height (missing ones: the Kinect's at 640x480, scaled to the size)

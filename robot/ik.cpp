@@ -73,7 +73,6 @@ class GoodEnough final : public ceres::IterationCallback {
   double cost_;
 };
 
-
 }  // namespace
 
 Eigen::Matrix<double, 6, 1> ik_residual(const ArmModel& model, const Eigen::Isometry3d& target,

@@ -12,7 +12,6 @@ namespace {
 
 constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
-
 std::string sample_name(const JointTrajectory& t, int k) {
   const std::string& label = t.samples[k].label;
   return "sample " + std::to_string(k) + (label.empty() ? "" : " (\"" + label + "\")");

@@ -15,7 +15,6 @@ using kit::surface;
 constexpr double kPi = 3.14159265358979323846;
 double deg(double d) { return d * kPi / 180; }
 
-
 // Light wood, white or grey laminate, or a dark top.
 Material table_top(Rng& rng, bool textures) {
   static const Vec3 tops[] = {srgb(200, 160, 110), srgb(170, 120, 75), srgb(225, 225, 220), srgb(150, 150, 150),

@@ -8,7 +8,6 @@ namespace affctx::sim {
 
 namespace {
 
-
 std::string solid_kind(Solid::Kind kind) {
   switch (kind) {
     case Solid::Kind::kPlane: return "plane";

@@ -11,7 +11,6 @@ namespace {
 
 using nlohmann::json;
 
-
 Vec3 vec3_from(const json& j) {
   if (!j.is_array() || j.size() != 3) throw std::invalid_argument("expected [x, y, z]");
   return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};

@@ -19,7 +19,6 @@
 
 namespace affctx::sim {
 
-
 enum class Texture { kPlain, kNoise, kWoodGrain, kBrushed, kStripes };
 
 // Linear RGB albedo in [0, 1]; specular weight and Blinn-Phong exponent; density for the centre of mass.

@@ -23,7 +23,6 @@ namespace fs = std::filesystem;
 constexpr float kPi = 3.14159265358979f;
 constexpr float kMmPerDesignPixel = 1.36f;  // a 57 degree field of view, 640 px wide, at about 0.8 m
 
-
 // The working images of one render, kept per thread: allocating them afresh for every frame made page faults
 // the largest cost of generating a dataset (perf: about a fifth of the time).
 struct RenderScratch {
@@ -67,7 +66,6 @@ Scene make_scene(Rng& rng) {
   s.foreshortening = static_cast<float>(rng.uniform(0.8, 0.92));
   return s;
 }
-
 
 // How the tool lies in this frame.
 struct ToolPose {

@@ -10,7 +10,6 @@
 namespace affctx::train {
 namespace {
 
-
 TEST(ZoomPass, ReplacesTheMapsInsideTheWindowOnly) {
   Rng init(3);
   const AffContext model(affctx::testing::small_affcontext_config(), init);

@@ -29,7 +29,6 @@ Eigen::Isometry3d top_down_camera() {
   return x;
 }
 
-
 Eigen::Isometry3d true_tcp_from_marker() {
   Eigen::Isometry3d y = Eigen::Isometry3d::Identity();
   y.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
