@@ -130,31 +130,30 @@ KeptState load_kept_state(const std::filesystem::path& file) {
   return state;
 }
 
-MergeResult merge_kept_state(const SymbolicScene& seen, const KeptState& kept, const MergeOptions& options) {
-  if (!(options.match_distance > 0)) throw std::invalid_argument("merge: match_distance must be > 0");
-  MergeResult result;
-  SymbolicScene& scene = result.scene;
-  scene.objects = seen.objects;
-  scene.props = seen.props;
-  const double inf = std::numeric_limits<double>::infinity();
-  // Horizontal: an object let go of over a container or a support falls into or onto it, which is not moving it.
-  const auto distance = [&](const SceneObject& a, const SceneObject& b) {
-    return a.position && b.position ? (*a.position - *b.position).head<2>().norm() : inf;
-  };
+namespace {
 
-  // Match each kept object to the nearest unmatched seen one that may be it.
+// Horizontal: an object let go of over a container or a support falls into or onto it, which is not moving it.
+double horizontal_distance(const SceneObject& a, const SceneObject& b) {
+  return a.position && b.position ? (*a.position - *b.position).head<2>().norm()
+                                  : std::numeric_limits<double>::infinity();
+}
+
+// Per kept object, the nearest unmatched seen one that may be it (index into `seen`), -1 when none.
+std::vector<int> match_kept_objects(const std::vector<SceneObject>& seen, const KeptState& kept,
+                                    const MergeOptions& options) {
+  const double inf = std::numeric_limits<double>::infinity();
   std::vector<int> match_of_kept(kept.objects.size(), -1);
-  std::vector<bool> taken(scene.objects.size(), false);
+  std::vector<bool> taken(seen.size(), false);
   for (size_t k = 0; k < kept.objects.size(); ++k) {
     const SceneObject& old = kept.objects[k];
     int best = -1;
     double best_distance = inf;
-    for (size_t s = 0; s < scene.objects.size(); ++s) {
+    for (size_t s = 0; s < seen.size(); ++s) {
       if (taken[s]) continue;
-      const SceneObject& now = scene.objects[s];
+      const SceneObject& now = seen[s];
       const bool both_classed = !old.category.empty() && !now.category.empty();
       if (both_classed && old.category != now.category) continue;
-      const double d = distance(old, now);
+      const double d = horizontal_distance(old, now);
       if (!both_classed && !(d < options.match_distance)) continue;
       if (best < 0 || d < best_distance) best = static_cast<int>(s), best_distance = d;
     }
@@ -163,8 +162,12 @@ MergeResult merge_kept_state(const SymbolicScene& seen, const KeptState& kept, c
       taken[best] = true;
     }
   }
+  return match_of_kept;
+}
 
-  // Names: a matched object takes the kept name; a new one keeps its own unless a kept object has it.
+// Names: a matched object takes the kept name; a new one keeps its own unless a kept object has it.
+void take_kept_names(MergeResult& result, const KeptState& kept, const std::vector<int>& match_of_kept) {
+  SymbolicScene& scene = result.scene;
   std::set<std::string> names;
   for (const auto& o : kept.objects) names.insert(o.name);
   std::vector<bool> matched(scene.objects.size(), false);
@@ -185,8 +188,14 @@ MergeResult merge_kept_state(const SymbolicScene& seen, const KeptState& kept, c
     now.name = name;
     names.insert(name);
   }
+}
 
-  // Relations: kept ones hold unless what is seen contradicts them.
+// The kept objects: one not in view joins the scene with its last known place; a matched one keeps its kept place
+// and grasp where it was seen there. Returns the names of those seen away from their kept place (with relations).
+std::set<std::string> carry_kept_objects(MergeResult& result, const KeptState& kept,
+                                         const std::vector<int>& match_of_kept, const MergeOptions& options) {
+  const double inf = std::numeric_limits<double>::infinity();
+  SymbolicScene& scene = result.scene;
   std::set<std::string> moved;
   for (size_t k = 0; k < kept.objects.size(); ++k) {
     const SceneObject& old = kept.objects[k];
@@ -203,7 +212,7 @@ MergeResult merge_kept_state(const SymbolicScene& seen, const KeptState& kept, c
     SceneObject& now = scene.objects[match_of_kept[k]];
     if (now.affordances != old.affordances)
       result.report.push_back("seen wins: '" + now.name + "' affordances as detected now, not as kept");
-    const double d = distance(old, now);
+    const double d = horizontal_distance(old, now);
     const std::string was = relations_of(kept.relations, old.name);
     if (d < options.match_distance || d == inf) {
       if (!now.position) now.position = old.position;
@@ -217,6 +226,12 @@ MergeResult merge_kept_state(const SymbolicScene& seen, const KeptState& kept, c
       result.report.push_back(s.str());
     }
   }
+  return moved;
+}
+
+// Relations: kept ones hold unless what is seen contradicts them (`moved`); the kept props join.
+void carry_kept_relations(MergeResult& result, const KeptState& kept, const std::set<std::string>& moved) {
+  SymbolicScene& scene = result.scene;
   for (const auto& r : kept.relations) {
     const bool moved_away = !r.args.empty() && moved.count(r.args[0]) && relation_of(r, r.args[0]);
     if (!moved_away) scene.relations.push_back(r);
@@ -232,6 +247,19 @@ MergeResult merge_kept_state(const SymbolicScene& seen, const KeptState& kept, c
     else result.report.push_back("dropped: " + r.text() + " names an object that is neither seen nor kept");
   }
   scene.relations = std::move(known);
+}
+
+}  // namespace
+
+MergeResult merge_kept_state(const SymbolicScene& seen, const KeptState& kept, const MergeOptions& options) {
+  if (!(options.match_distance > 0)) throw std::invalid_argument("merge: match_distance must be > 0");
+  MergeResult result;
+  result.scene.objects = seen.objects;
+  result.scene.props = seen.props;
+  const std::vector<int> match_of_kept = match_kept_objects(result.scene.objects, kept, options);
+  take_kept_names(result, kept, match_of_kept);
+  const std::set<std::string> moved = carry_kept_objects(result, kept, match_of_kept, options);
+  carry_kept_relations(result, kept, moved);
   return result;
 }
 
