@@ -90,7 +90,7 @@ affctx_library(affctx_eval eval affctx_model affctx_layers affctx_datasets affct
 affctx_library(affctx_robot robot affctx_model affctx_datasets affctx_core Eigen3::Eigen Ceres::ceres ${OpenCV_LIBS}
                yaml-cpp nlohmann_json::nlohmann_json)
 affctx_library(affctx_planning planning affctx_robot affctx_pddl affctx_model affctx_layers affctx_datasets affctx_core
-               Eigen3::Eigen nlohmann_json::nlohmann_json)
+               Eigen3::Eigen ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 # The shipped PDDL domain is compiled into the planning library (planning/affordance.pddl stays the file people read
 # and other planners take), as the generated header planning/affordance_domain_text.h in the build tree.
 set(affctx_domain_file ${CMAKE_SOURCE_DIR}/planning/affordance.pddl)

@@ -3,13 +3,15 @@
 //               [--state S.json] [--peg|--string|--beans x,y,z] [--planner builtin|fast-downward|auto]
 //               [--search astar|greedy|...] [--execute sim|trajectory] [--arm A.yaml] [--out DIR]
 //   affctx plan --domain D.pddl --problem P.pddl [--planner ...] [--search ...] [--out plan.txt]
-// Frame mode: inference, each detection's geometry, the association with a class-aware detector, the kept state
-// merged in, the problem, the plan (validated), the kept state after it; writes DIR/domain.pddl, problem.pddl,
-// plan.txt, state.json (and --state S.json), plan.json, plan.png, inference/, and with --execute trajectory.jsonl.
+// Frame mode: inference, then planning/pipeline.h's steps: the association with a class-aware detector, each
+// detection's geometry, the kept state merged in, the problem, the plan (validated), its execution, the kept state
+// after it; writes DIR/domain.pddl, problem.pddl, plan.txt, state.json (and --state S.json),
+// plan.json, plan.png, inference/, and with --execute trajectory.jsonl.
 #include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include <unistd.h>
 
@@ -17,14 +19,9 @@
 
 #include "apps/arm_frame.h"
 #include "apps/command.h"
-#include "planning/association.h"
-#include "robot/kinematics.h"
-#include "planning/plan_execution.h"
-#include "planning/state_keeper.h"
-#include "planning/symbolic_scene.h"
-#include "planning/task_planning.h"
 #include "core/atomic_file.h"
 #include "eval/prediction_io.h"
+#include "planning/pipeline.h"
 
 namespace affctx::apps {
 namespace {
@@ -118,6 +115,74 @@ cv::Mat render_plan(const cv::Mat& bgr, const train::Prediction& prediction, con
   return image;
 }
 
+// The class-aware detector's boxes on the frame: --detections, or --detector-run run on it; none without either.
+std::optional<std::vector<arm::ClassDetection>> class_boxes(const PlanArgs& args, const ArmFrame& frame) {
+  if (args.detections.empty() && args.detector_run.empty()) return std::nullopt;
+  if (!args.detections.empty() && !args.detector_run.empty())
+    throw std::invalid_argument("plan: give --detections or --detector-run, not both");
+  if (!args.detections.empty()) return arm::read_class_detections(args.detections);
+  const train::Predictor detector = train::Predictor::from_run(args.detector_run);
+  if (detector.model().config().detector != "classes")
+    throw std::invalid_argument("plan: --detector-run " + args.detector_run + " is not a class-aware model "
+                                "(model.detector: classes)");
+  return arm::class_detections(detector.predict(frame.image.bgr, frame.image.depth, frame.rgb));
+}
+
+// --peg, --string, --beans, in that order.
+std::vector<arm::PropAt> props(const PlanArgs& args) {
+  std::vector<arm::PropAt> out;
+  for (const auto& p : args.pegs) out.push_back({"peg", parse_point(p, "--peg")});
+  for (const auto& p : args.strings) out.push_back({"string", parse_point(p, "--string")});
+  for (const auto& p : args.beans) out.push_back({"beans", parse_point(p, "--beans")});
+  return out;
+}
+
+// plan.json without the execution: the goal, the planner, its statistics, the plan.
+nlohmann::json plan_summary(const std::string& goal, const arm::PlanningResult& r) {
+  nlohmann::json summary;
+  summary["format"] = "affctx-plan-1";
+  summary["goal"] = goal;
+  summary["planner"] = r.search.planner;
+  summary["status"] = pddl::status_name(r.search.status);
+  summary["search_ms"] = r.search.seconds * 1000;
+  summary["expanded"] = r.search.expanded;
+  summary["plan"] = nlohmann::json::array();
+  return summary;
+}
+
+// plan.json's "execution": each step's outcome.
+nlohmann::json execution_summary(const arm::PlanExecution& run, const std::string& mode) {
+  nlohmann::json steps = nlohmann::json::array();
+  for (const auto& s : run.steps)
+    steps.push_back({{"step", s.step.text()}, {"ok", s.ok}, {"stage", s.stage}, {"message", s.message},
+                     {"waypoints", s.primitive.waypoints.size()}, {"samples", s.path.trajectory.samples.size()}});
+  return {{"mode", mode}, {"ok", run.ok}, {"message", run.message}, {"steps", steps}};
+}
+
+// The scene from the frame's detections: named by the class boxes, placed by the geometry, the props added and
+// the kept state (--state, when it exists) merged in. Prints what the association and the state keeper decided.
+arm::SymbolicScene frame_symbolic_scene(const PlanArgs& args, const ArmFrame& frame, const train::Prediction& prediction,
+                               const arm::FrameGeometry& geometry, const arm::ActConfig& config) {
+  std::vector<std::string> categories;
+  if (const auto classes = class_boxes(args, frame)) {
+    const arm::DetectionNames names =
+        arm::name_detections(prediction, *classes, {args.match_iou, args.match_size_ratio, 0.5});
+    for (const auto& line : names.report) std::cout << "association: " << line << "\n";
+    categories = names.categories;
+  }
+  arm::SceneOptions scene_options;
+  scene_options.min_pixels = args.min_pixels >= 0 ? args.min_pixels : config.act.min_pixels;
+  const std::vector<arm::PropAt> task_props = props(args);
+  std::optional<arm::KeptState> kept;
+  if (!args.state.empty() && fs::exists(args.state)) kept = arm::load_kept_state(args.state);
+  arm::MergeOptions merge;
+  merge.match_distance = args.match_distance;
+  arm::MergeResult merged =
+      arm::frame_scene(prediction, categories, geometry.positions, task_props, kept, scene_options, merge);
+  for (const auto& line : merged.report) std::cout << "state keeper: " << line << "\n";
+  return std::move(merged.scene);
+}
+
 void run_frame(const PlanArgs& args) {
   if (args.goal.empty()) throw std::invalid_argument("plan: --goal is required with a frame (e.g. --goal \"in knife bowl\")");
   if (!args.execute.empty() && args.execute != "sim" && args.execute != "trajectory")
@@ -133,77 +198,18 @@ void run_frame(const PlanArgs& args) {
   eval::write_prediction(out / "inference", prediction, frame.image.bgr, {frame.rgb, frame.depth, weights}, false);
 
   // Geometry of every detection: positions for the state keeper, targets for execution.
-  std::map<int, arm::ObjectGeometry> geometry;
-  std::vector<std::optional<Eigen::Vector3d>> positions;
-  for (size_t i = 0; i < prediction.objects.size(); ++i) {
-    const arm::ObjectGeometry g =
-        arm::detection_geometry(prediction, static_cast<int>(i), frame.image.depth, frame.camera, config.act.geometry);
-    positions.push_back(g.object_points > 0 ? std::optional<Eigen::Vector3d>(g.object_centroid) : std::nullopt);
-    geometry.emplace(static_cast<int>(i), g);
-  }
+  const arm::FrameGeometry geometry =
+      arm::frame_geometry(prediction, frame.image.depth, frame.camera, config.act.geometry);
+  const arm::SymbolicScene scene = frame_symbolic_scene(args, frame, prediction, geometry, config);
 
-  // Classes from a class-aware detector, by association.
-  std::vector<std::string> categories;
-  if (!args.detections.empty() || !args.detector_run.empty()) {
-    if (!args.detections.empty() && !args.detector_run.empty())
-      throw std::invalid_argument("plan: give --detections or --detector-run, not both");
-    std::vector<arm::ClassDetection> classes;
-    if (!args.detections.empty()) {
-      classes = arm::read_class_detections(args.detections);
-    } else {
-      const train::Predictor detector = train::Predictor::from_run(args.detector_run);
-      if (detector.model().config().detector != "classes")
-        throw std::invalid_argument("plan: --detector-run " + args.detector_run + " is not a class-aware model "
-                                    "(model.detector: classes)");
-      classes = arm::class_detections(detector.predict(frame.image.bgr, frame.image.depth, frame.rgb));
-    }
-    std::vector<Box> boxes;
-    for (const auto& o : prediction.objects) boxes.push_back(o.box);
-    const arm::Association association = arm::associate(boxes, classes, {args.match_iou, args.match_size_ratio, 0.5});
-    categories.assign(prediction.objects.size(), "");
-    for (size_t i = 0; i < prediction.objects.size(); ++i)
-      if (association.class_of_object[i] >= 0) categories[i] = classes[association.class_of_object[i]].category;
-    for (int i : association.unmatched_objects)
-      std::cout << "association: detection #" << i + 1 << " has no class box (IoU >= " << args.match_iou << ")\n";
-    for (int k : association.unmatched_classes)
-      std::cout << "association: class box " << k + 1 << " (" << classes[k].category << ", score " << classes[k].score
-                << ") matches no affordance detection\n";
-  }
-
-  arm::SceneOptions scene_options;
-  scene_options.min_pixels = args.min_pixels >= 0 ? args.min_pixels : config.act.min_pixels;
-  arm::SymbolicScene scene = arm::scene_from_prediction(prediction, categories, positions, scene_options);
-  for (const auto& p : args.pegs) arm::add_prop(scene, "peg", parse_point(p, "--peg"));
-  for (const auto& p : args.strings) arm::add_prop(scene, "string", parse_point(p, "--string"));
-  for (const auto& p : args.beans) arm::add_prop(scene, "beans", parse_point(p, "--beans"));
-  if (!args.state.empty() && fs::exists(args.state)) {
-    arm::MergeOptions merge;
-    merge.match_distance = args.match_distance;
-    arm::MergeResult merged = arm::merge_kept_state(scene, arm::load_kept_state(args.state), merge);
-    for (const auto& line : merged.report) std::cout << "state keeper: " << line << "\n";
-    scene = std::move(merged.scene);
-  }
-
-  const std::string goal = arm::goal_to_pddl(args.goal, scene);
-  const std::string problem_text = arm::problem_pddl(scene, goal);
-  write_file_atomically(out / "domain.pddl", arm::affordance_domain_text());
-  write_file_atomically(out / "problem.pddl", problem_text);
-  const pddl::Problem problem = pddl::parse_problem(problem_text, arm::affordance_domain(), (out / "problem.pddl").string());
+  const arm::TaskProblem task = arm::task_problem(scene, arm::goal_to_pddl(args.goal, scene), "", out);
   std::cout << "objects:";
   for (const auto& o : scene.objects) std::cout << " " << o.name << (o.detection < 0 ? " (kept)" : "");
-  std::cout << "\ngoal: " << goal << "\n";
+  std::cout << "\ngoal: " << task.goal << "\n";
 
-  const arm::PlanningResult r = arm::plan_problem(arm::affordance_domain(), problem, out / "domain.pddl",
-                                                  out / "problem.pddl", planner_options(args, out));
+  const arm::PlanningResult r = arm::plan_task(task, planner_options(args, out));
   print_result(r);
-  nlohmann::json summary;
-  summary["format"] = "affctx-plan-1";
-  summary["goal"] = goal;
-  summary["planner"] = r.search.planner;
-  summary["status"] = pddl::status_name(r.search.status);
-  summary["search_ms"] = r.search.seconds * 1000;
-  summary["expanded"] = r.search.expanded;
-  summary["plan"] = nlohmann::json::array();
+  nlohmann::json summary = plan_summary(task.goal, r);
   std::vector<std::string> lines{"goal: " + args.goal};
   if (r.search.status != pddl::SearchStatus::kSolved) {
     lines.push_back(pddl::status_name(r.search.status));
@@ -223,37 +229,27 @@ void run_frame(const PlanArgs& args) {
   }
 
   // Execution through the primitives.
-  std::map<std::string, arm::MovedObject> moved;
-  std::vector<Eigen::Vector3d> tcp_path;
-  std::string failure;
+  std::optional<arm::PlanExecution> run;
   if (!args.execute.empty()) {
-    std::unique_ptr<arm::ArmDriver> driver;
-    if (args.execute == "sim") driver = std::make_unique<arm::SimulatedArm>(config.arm, config.arm.ready);
-    else driver = std::make_unique<arm::TrajectoryWriter>(config.arm, out / "trajectory.jsonl", config.arm.ready);
-    const arm::PlanExecution run =
-        arm::execute_plan(r.search.plan, scene, geometry, config, config.arm.ready, driver.get());
-    nlohmann::json steps = nlohmann::json::array();
-    for (const auto& s : run.steps)
-      steps.push_back({{"step", s.step.text()}, {"ok", s.ok}, {"stage", s.stage}, {"message", s.message},
-                       {"waypoints", s.primitive.waypoints.size()}, {"samples", s.path.trajectory.samples.size()}});
-    summary["execution"] = {{"mode", args.execute}, {"ok", run.ok}, {"message", run.message}, {"steps", steps}};
-    for (const auto& sample : run.trajectory().samples) tcp_path.push_back(arm::forward_kinematics(config.arm, sample.q).translation());
-    moved = run.moved;
-    failure = run.message;
-    std::cout << "execute (" << args.execute << "): " << (run.ok ? "all " + std::to_string(run.steps.size()) + " steps done"
-                                                                  : run.message) << "\n";
+    const std::unique_ptr<arm::ArmDriver> driver = arm::make_driver(args.execute, config, out / "trajectory.jsonl");
+    run = arm::execute_task_plan(r.search.plan, scene, geometry, config, driver.get());
+    summary["execution"] = execution_summary(*run, args.execute);
+    std::cout << "execute (" << args.execute << "): " << (run->ok ? "all " + std::to_string(run->steps.size()) + " steps done"
+                                                                   : run->message) << "\n";
   }
-  datasets::write_image_atomically(out / "plan.png",
-                                   render_plan(frame.image.bgr, prediction, scene, lines, frame.camera, tcp_path));
+  datasets::write_image_atomically(out / "plan.png", render_plan(frame.image.bgr, prediction, scene, lines, frame.camera,
+                                                                 run ? arm::tcp_path(*run, config.arm)
+                                                                     : std::vector<Eigen::Vector3d>{}));
 
   // The kept state: the plan's terminal facts; positions from execution where it ran.
-  const arm::KeptState kept = arm::keep_state(scene, r.validation.final_state, moved);
+  const arm::KeptState kept =
+      arm::keep_state(scene, r.validation.final_state, run ? run->moved : std::map<std::string, arm::MovedObject>{});
   arm::save_kept_state(out / "state.json", kept);
   if (!args.state.empty()) arm::save_kept_state(args.state, kept);
   write_file_atomically(out / "plan.json", summary.dump(1) + "\n");
   std::cout << "plan -> " << (out / "plan.txt").string() << ", state -> "
             << (args.state.empty() ? (out / "state.json").string() : args.state) << "\n";
-  if (!failure.empty()) throw std::runtime_error("plan: execution stopped: " + failure);
+  if (run && !run->message.empty()) throw std::runtime_error("plan: execution stopped: " + run->message);
 }
 
 Registration plan_command("plan", "Detections to a PDDL plan (and arm motions), or the planner alone on PDDL files",
