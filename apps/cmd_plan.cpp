@@ -4,8 +4,8 @@
 //               [--search astar|greedy|...] [--execute sim|trajectory] [--arm A.yaml] [--out DIR]
 //   affctx plan --domain D.pddl --problem P.pddl [--planner ...] [--search ...] [--out plan.txt]
 // Frame mode: inference, then planning/pipeline.h's steps: the association with a class-aware detector, each
-// detection's geometry, the kept state merged in, the problem, the plan (validated), its execution, the kept state
-// after it; writes DIR/domain.pddl, problem.pddl, plan.txt, state.json (and --state S.json),
+// detection's geometry, the kept state merged in, the problem, the plan (validated), its execution, the state kept
+// after what was executed; writes DIR/domain.pddl, problem.pddl, plan.txt, state.json (and --state S.json),
 // plan.json, plan.png, inference/, and with --execute trajectory.jsonl.
 #include <chrono>
 #include <filesystem>
@@ -241,11 +241,18 @@ void run_frame(const PlanArgs& args) {
                                                                  run ? arm::tcp_path(*run, config.arm)
                                                                      : std::vector<Eigen::Vector3d>{}));
 
-  // The kept state: the plan's terminal facts; positions from execution where it ran.
-  const arm::KeptState kept =
-      arm::keep_state(scene, r.validation.final_state, run ? run->moved : std::map<std::string, arm::MovedObject>{});
-  arm::save_kept_state(out / "state.json", kept);
-  if (!args.state.empty()) arm::save_kept_state(args.state, kept);
+  // The kept state: what was executed (the plan's terminal facts when it all ran, or none was asked to run);
+  // positions from execution where it ran.
+  const arm::ExecutedState kept = arm::keep_executed_state(scene, task, r, run ? &*run : nullptr);
+  if (!kept.whole_plan && kept.steps == 0)
+    std::cout << "state keeper: execution stopped before its first step: keeping the state before the plan, not "
+                 "the plan's end\n";
+  else if (!kept.whole_plan)
+    std::cout << "state keeper: execution stopped after " << kept.steps << " of " << r.search.plan.steps.size()
+              << " steps: keeping the state after step " << kept.steps << " "
+              << r.search.plan.steps[kept.steps - 1].text() << ", not the plan's end\n";
+  arm::save_kept_state(out / "state.json", kept.kept);
+  if (!args.state.empty()) arm::save_kept_state(args.state, kept.kept);
   write_file_atomically(out / "plan.json", summary.dump(1) + "\n");
   std::cout << "plan -> " << (out / "plan.txt").string() << ", state -> "
             << (args.state.empty() ? (out / "state.json").string() : args.state) << "\n";

@@ -1,5 +1,7 @@
 #include "planning/pipeline.h"
 
+#include <algorithm>
+#include <cstddef>
 #include <sstream>
 #include <stdexcept>
 
@@ -94,6 +96,33 @@ std::vector<Eigen::Vector3d> tcp_path(const PlanExecution& run, const ArmModel& 
   std::vector<Eigen::Vector3d> path;
   for (const auto& sample : run.trajectory().samples) path.push_back(forward_kinematics(arm, sample.q).translation());
   return path;
+}
+
+ExecutedState keep_executed_state(const SymbolicScene& scene, const TaskProblem& task, const PlanningResult& planned,
+                                  const PlanExecution* run) {
+  ExecutedState out;
+  const pddl::Plan& plan = planned.search.plan;
+  if (!run || run->ok) {
+    out.steps = plan.steps.size();
+    out.kept = keep_state(scene, planned.validation.final_state,
+                          run ? run->moved : std::map<std::string, MovedObject>{});
+    return out;
+  }
+  // The steps the driver completed: their effects, and where they let go of objects (a later step's release, not
+  // run, must not say where an object is).
+  out.whole_plan = false;
+  out.steps = std::min(run->executed, plan.steps.size());
+  pddl::Plan done;
+  done.steps.assign(plan.steps.begin(), plan.steps.begin() + static_cast<std::ptrdiff_t>(out.steps));
+  std::map<std::string, MovedObject> moved;
+  for (size_t i = 0; i < out.steps && i < run->steps.size(); ++i)
+    if (run->steps[i].released && !run->steps[i].step.args.empty())
+      moved[run->steps[i].step.args[0]] = *run->steps[i].released;
+  const pddl::Validation replayed = pddl::validate(affordance_domain(), task.problem, done);
+  if (replayed.failed_step >= 0)  // the plan was validated whole: its first steps apply
+    throw std::logic_error("keep_executed_state: the executed steps do not replay: " + replayed.reason);
+  out.kept = keep_state(scene, replayed.final_state, moved);
+  return out;
 }
 
 }  // namespace affctx::arm

@@ -4,7 +4,7 @@
 //   (c) frame_scene        the symbolic scene (prediction, names, positions, props), merged with a kept state
 //   (d) task_problem       the goal's problem for the shipped domain; plan_task plans it (validated)
 //   (e) execute_task_plan  the plan through the arm's primitives on a driver (make_driver), from the ready pose
-// and then keep_state() (planning/state_keeper.h) for the next frame.
+//   (f) keep_executed_state  the state to keep: the plan's end, or the state after the steps that were executed
 // A caller puts what it checks or prints between the steps (the trials judge each one against the scene's truth).
 #pragma once
 
@@ -103,5 +103,21 @@ PlanExecution execute_task_plan(const pddl::Plan& plan, const SymbolicScene& sce
 
 // The TCP's positions (base frame) along the executed steps' paths.
 std::vector<Eigen::Vector3d> tcp_path(const PlanExecution& run, const ArmModel& arm);
+
+// ---- (f) the kept state ----
+
+struct ExecutedState {
+  KeptState kept;
+  size_t steps = 0;        // the plan's steps whose effects it holds
+  bool whole_plan = true;  // the plan's terminal state: every step ran, or nothing was run (run == nullptr)
+};
+
+// What to keep after the plan: with no execution (run nullptr) or one that ran every step, the plan's terminal
+// state (keep_state(), positions from run->moved); when execution stopped, the state after the steps the driver
+// completed (run->executed): their effects replayed on the problem by the validator, and the objects those steps
+// let go of where they were let go of. A stop while the motions were planned, before the driver moved, keeps the
+// scene's state as it was.
+ExecutedState keep_executed_state(const SymbolicScene& scene, const TaskProblem& task, const PlanningResult& planned,
+                                  const PlanExecution* run);
 
 }  // namespace affctx::arm

@@ -212,6 +212,7 @@ PlannedSteps plan_steps(const pddl::Plan& plan, const SymbolicScene& scene,
       gripper = exec.path.trajectory.samples.back().gripper;
     }
     if (built.released) run.moved[step.args[0]] = *built.released;
+    exec.released = built.released;
     planned.picked.push_back(step.action.rfind("pick", 0) == 0 && built.hand_after ? built.hand_after->object : "");
     hand = built.hand_after;
     exec.ok = true;
@@ -274,10 +275,14 @@ PlanExecution execute_plan(const pddl::Plan& plan, const SymbolicScene& scene,
       run.message = "step " + std::to_string(i + 1) + " " + exec.step.text() + ": execute: " + result.error;
       return run;
     }
+    ++run.executed;
     // Where the simulated arm let go of an object: its pose after the opening.
     const std::string& verb = exec.step.action;
-    if (simulated && (verb == "place-in" || verb == "place-on" || verb == "put-down"))
-      run.moved[exec.step.args[0]].position = simulated->object_pose(exec.step.args[0]).translation();
+    if (simulated && (verb == "place-in" || verb == "place-on" || verb == "put-down")) {
+      const Eigen::Vector3d now = simulated->object_pose(exec.step.args[0]).translation();
+      run.moved[exec.step.args[0]].position = now;
+      if (exec.released) exec.released->position = now;
+    }
   }
   return run;
 }

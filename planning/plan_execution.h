@@ -12,6 +12,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,8 @@ struct StepExecution {
   std::string message;  // why, when not ok
   Primitive primitive;
   PlannedPath path;
+  // place-in / place-on / put-down: where it lets go of the object (the simulated arm's pose once it ran)
+  std::optional<MovedObject> released;
 };
 
 struct PlanExecution {
@@ -37,7 +40,11 @@ struct PlanExecution {
   int failed_step = -1;
   std::string message;  // "step 2 (place-in knife bowl): plan: ..." when not ok
   std::vector<StepExecution> steps;                 // those attempted, in order
-  std::map<std::string, MovedObject> moved;         // where the objects the arm let go of are now
+  // Of them, those the driver ran to the end: 0 without a driver, or when a step's motion could not be planned
+  // (the driver runs nothing before the whole plan's motions are planned).
+  size_t executed = 0;
+  std::map<std::string, MovedObject> moved;         // where the objects the arm let go of are now (planned
+                                                    // where the driver did not run the step)
   Eigen::VectorXd q_end;                            // where the arm stopped
   JointTrajectory trajectory() const;               // every step's path, one after the other
 };

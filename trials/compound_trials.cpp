@@ -355,7 +355,7 @@ bool run_phase(TrialResult& r, CompoundTrial& t, const Phase& phase, const std::
   }
   // What the arm let go of comes to rest before the next look.
   for (const auto& [k, poses] : rp.held_poses) settle(t.objects, static_cast<size_t>(k));
-  t.kept = keep_state(view.symbolic, planned.validation.final_state, run.moved);
+  t.kept = keep_executed_state(view.symbolic, task, planned, &run).kept;
   return true;
 }
 

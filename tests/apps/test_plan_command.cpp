@@ -78,6 +78,29 @@ TEST(PlanCommand, PlansExecutesAndKeepsTheState) {
   fs::remove_all(f.dir);
 }
 
+// The kept state is what was executed: with the arm's base 3 m from the table the pick cannot be reached, nothing
+// runs, and the state keeps the knife on the table (not the plan's end, the knife in the hand), saying so.
+TEST(PlanCommand, KeepsTheExecutedStateWhenExecutionStops) {
+  const Frame f = write_frame("stopped");
+  const fs::path state = f.dir / "state.json", arm = f.dir / "far.yaml";
+  std::ofstream(arm) << "act:\n  world_from_base:\n    translation: [-3, 0, 0]\n";
+  const testing::Outcome r = testing::run_affctx(
+      "plan --inference " + f.inference.string() + " --rgb " + f.rgb.string() + " --detections " + f.classes.string() +
+      " --state " + state.string() + " --arm " + arm.string() + " --goal \"held knife\" --execute sim --out " +
+      (f.dir / "out").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("(pick knife)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("plan: execution stopped: step 1 (pick knife)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("state keeper: execution stopped before its first step: keeping the state before the plan"),
+            std::string::npos)
+      << r.output;
+  const nlohmann::json kept = read_json(state);
+  EXPECT_EQ(kept.at("relations"), nlohmann::json::array()) << kept.dump(1);
+  EXPECT_EQ(read_json(f.dir / "out" / "state.json"), kept);
+  EXPECT_FALSE(read_json(f.dir / "out" / "plan.json").at("execution").at("ok").get<bool>());
+  fs::remove_all(f.dir);
+}
+
 TEST(PlanCommand, SaysWhenItCannotPlan) {
   const Frame f = write_frame("fail");
   const std::string base = "plan --inference " + f.inference.string() + " --rgb " + f.rgb.string();

@@ -1,7 +1,7 @@
 // planning/pipeline on a hand-made frame: a knife (a handle and a blade) and a bowl (its contain region) as flat
 // plates above a table, ray-cast from straight above into a label map and a depth map; the detections are the
 // objects' boxes. Each step's outcome is checked: the names, the positions, the scene with props and a kept state,
-// the problem files, the plan and its execution on the simulated arm.
+// the problem files, the plan, its execution on the simulated arm, and the state kept when execution stops.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -100,6 +100,12 @@ SymbolicScene seen_scene() {
   return frame_scene(frame().prediction, name_detections(frame().prediction, class_boxes()).categories, g.positions,
                      {}, std::nullopt)
       .scene;
+}
+
+std::vector<std::string> relations(const KeptState& kept) {
+  std::vector<std::string> out;
+  for (const auto& r : kept.relations) out.push_back(r.text());
+  return out;
 }
 
 fs::path temp_dir(const std::string& name) {
@@ -203,6 +209,22 @@ TEST(Pipeline, ProblemFilesAndPlan) {
   fs::remove_all(dir);
 }
 
+// A driver that runs the first `steps` trajectories on a simulated arm and refuses the next.
+class StopsAfter final : public ArmDriver {
+ public:
+  StopsAfter(const ActConfig& config, size_t steps) : arm_(config.arm, config.arm.ready), steps_(steps) {}
+  ExecutionResult execute(const JointTrajectory& trajectory) override {
+    if (calls_++ == steps_) return {false, "the test stops the arm here", -1, -1};
+    return arm_.execute(trajectory);
+  }
+  Eigen::VectorXd current_joints() const override { return arm_.current_joints(); }
+  GripperState gripper() const override { return arm_.gripper(); }
+
+ private:
+  SimulatedArm arm_;
+  size_t steps_, calls_ = 0;
+};
+
 struct Executed {
   SymbolicScene scene;
   TaskProblem task;
@@ -220,19 +242,51 @@ Executed knife_into_bowl(ArmDriver* driver) {
   return e;
 }
 
-TEST(Pipeline, ExecutesThePlan) {
+TEST(Pipeline, ExecutesThePlanAndKeepsItsEnd) {
   const ActConfig config;
   const auto driver = make_driver("sim", config, "");
   ASSERT_NE(dynamic_cast<SimulatedArm*>(driver.get()), nullptr);
   EXPECT_THROW(make_driver("real", config, ""), std::invalid_argument);
   const Executed e = knife_into_bowl(driver.get());
   ASSERT_TRUE(e.run.ok) << e.run.message;
-  ASSERT_EQ(e.run.steps.size(), 2u);
+  EXPECT_EQ(e.run.executed, 2u);
   EXPECT_GT(tcp_path(e.run, config.arm).size(), 10u);
+  const ExecutedState kept = keep_executed_state(e.scene, e.task, e.planned, &e.run);
+  EXPECT_TRUE(kept.whole_plan);
+  EXPECT_EQ(kept.steps, 2u);
+  EXPECT_EQ(relations(kept.kept), (std::vector<std::string>{"(in knife bowl)"}));
   // The knife is where the arm let go of it, over the bowl.
-  ASSERT_TRUE(e.run.moved.count("knife"));
-  EXPECT_NEAR(e.run.moved.at("knife").position.x(), 0.5, 0.03);
-  EXPECT_NEAR(e.run.moved.at("knife").position.y(), -0.15, 0.03);
+  ASSERT_TRUE(kept.kept.objects[0].position);
+  EXPECT_NEAR(kept.kept.objects[0].position->x(), 0.5, 0.03);
+  EXPECT_NEAR(kept.kept.objects[0].position->y(), -0.15, 0.03);
+  EXPECT_TRUE(kept.kept.objects[0].kept_grasp.has_value());
+  // Planned but not run: the plan's end, the positions as seen.
+  const ExecutedState planned_only = keep_executed_state(e.scene, e.task, e.planned, nullptr);
+  EXPECT_EQ(relations(planned_only.kept), (std::vector<std::string>{"(in knife bowl)"}));
+  EXPECT_EQ(*planned_only.kept.objects[0].position, *e.scene.objects[0].position);
+}
+
+// The state keeper records what was executed: an arm that stops after the pick holds the knife, it has not put it
+// into the bowl; one that stops before anything leaves the scene as it was.
+TEST(Pipeline, KeptStateIsWhatWasExecuted) {
+  StopsAfter after_pick(ActConfig{}, 1);
+  const Executed e = knife_into_bowl(&after_pick);
+  ASSERT_FALSE(e.run.ok);
+  EXPECT_EQ(e.run.failed_step, 1);
+  EXPECT_EQ(e.run.executed, 1u);
+  const ExecutedState kept = keep_executed_state(e.scene, e.task, e.planned, &e.run);
+  EXPECT_FALSE(kept.whole_plan);
+  EXPECT_EQ(kept.steps, 1u);
+  EXPECT_EQ(relations(kept.kept), (std::vector<std::string>{"(held knife)"}));
+  EXPECT_EQ(*kept.kept.objects[0].position, *e.scene.objects[0].position) << "not let go of over the bowl";
+  EXPECT_FALSE(kept.kept.objects[0].kept_grasp.has_value());
+
+  StopsAfter at_once(ActConfig{}, 0);
+  const Executed none = knife_into_bowl(&at_once);
+  EXPECT_EQ(none.run.executed, 0u);
+  const ExecutedState unchanged = keep_executed_state(none.scene, none.task, none.planned, &none.run);
+  EXPECT_EQ(unchanged.steps, 0u);
+  EXPECT_TRUE(relations(unchanged.kept).empty());
 }
 
 }  // namespace
