@@ -46,13 +46,7 @@ std::string slug(const std::string& text) {
   return out;
 }
 
-void run_trials(const TrialsArgs& args) {
-  if (args.trials < 1) throw std::invalid_argument("trials: --trials must be at least 1");
-  if (args.run.empty() && !args.ground_truth)
-    throw std::invalid_argument("trials: give --run R (a trained model) or --ground-truth (or both)");
-  const std::vector<arm::TrialCase> cases = arm::trial_cases(args.scenario);
-  const auto paper = arm::read_paper_manipulation(published_data_dir(args.data_dir) / "paper_manipulation.csv");
-
+arm::TrialOptions trial_options(const TrialsArgs& args) {
   arm::TrialOptions options;
   options.seed = args.seed;
   if (!args.arm_config.empty()) options.config = arm::load_act_config(args.arm_config);
@@ -60,26 +54,34 @@ void run_trials(const TrialsArgs& args) {
   options.pose_jitter = args.pose_jitter;
   options.yaw_jitter_deg = args.yaw_jitter;
   options.pictures = !args.no_pictures;
+  return options;
+}
 
-  // The methods: each run's affordance detector; the class-aware detector for the compound tasks.
+// The methods, and the models their functions call (kept alive here).
+struct Methods {
   std::vector<std::unique_ptr<train::Predictor>> predictors;
-  std::shared_ptr<train::Predictor> detector;
+  std::shared_ptr<train::Predictor> detector;  // --detector-run
+  std::vector<arm::TrialMethod> methods;
+};
+
+// Each run's affordance detector (named after its variant unless NAME=DIR), with the classes of a class-aware
+// detector for the compound tasks; the ground truth last. Prints each method.
+Methods trial_methods(const TrialsArgs& args, bool compound) {
+  Methods all;
   if (!args.detector_run.empty()) {
-    detector = std::make_shared<train::Predictor>(train::Predictor::from_run(args.detector_run));
-    if (detector->model().config().detector != "classes")
+    all.detector = std::make_shared<train::Predictor>(train::Predictor::from_run(args.detector_run));
+    if (all.detector->model().config().detector != "classes")
       throw std::invalid_argument("trials: --detector-run " + args.detector_run +
                                   " is not a class-aware model (model.detector: classes)");
   }
-  std::vector<arm::TrialMethod> methods;
-  const bool compound =
-      std::any_of(cases.begin(), cases.end(), [](const arm::TrialCase& c) { return c.scenario == "pddl"; });
+  std::vector<arm::TrialMethod>& methods = all.methods;
   std::vector<std::string> runs;
   if (!args.run.empty()) runs.push_back(args.run);
   runs.insert(runs.end(), args.baselines.begin(), args.baselines.end());
   for (const auto& text : runs) {
     auto [name, dir] = named_run(text);
-    predictors.push_back(std::make_unique<train::Predictor>(train::Predictor::from_run(dir)));
-    const train::Predictor* p = predictors.back().get();
+    all.predictors.push_back(std::make_unique<train::Predictor>(train::Predictor::from_run(dir)));
+    const train::Predictor* p = all.predictors.back().get();
     if (name.empty()) {
       // The paper's name of the variant ("AffContext", "Obj-wise", "AffNet"), the folder added when two share it.
       name = p->model().config().variant_name();
@@ -92,7 +94,7 @@ void run_trials(const TrialsArgs& args) {
     m.name = name;
     m.predict = [p](const cv::Mat& bgr, const cv::Mat& depth) { return p->predict(bgr, depth); };
     // A class-aware run names its own detections; others take the --detector-run's classes.
-    const train::Predictor* classes = p->model().config().detector == "classes" ? p : detector.get();
+    const train::Predictor* classes = p->model().config().detector == "classes" ? p : all.detector.get();
     if (classes)
       m.classes = [classes](const cv::Mat& bgr, const cv::Mat& depth) {
         return arm::class_detections(classes->predict(bgr, depth));
@@ -105,19 +107,20 @@ void run_trials(const TrialsArgs& args) {
     methods.push_back(std::move(m));
   }
   if (args.ground_truth) methods.push_back({"ground truth", {}, {}});
-  std::vector<std::string> method_names;
-  for (const auto& m : methods) method_names.push_back(m.name);
+  return all;
+}
 
-  const fs::path out = args.out;
-  fs::create_directories(out);
+// Every case's trials, each method on the same scene, with the progress; writes the pictures, and trials.jsonl
+// after each case (a stopped run keeps the cases it finished). done: the scenes run so far.
+std::vector<arm::TrialResult> run_cases(const std::vector<arm::TrialCase>& cases,
+                                        const std::vector<arm::TrialMethod>& methods, const arm::TrialOptions& options,
+                                        const TrialsArgs& args, const fs::path& out, int64_t& done) {
   train::ProgressOptions po;
   po.total_iterations = static_cast<int64_t>(cases.size()) * args.trials;
   po.log_every = 10;
   train::Progress progress(std::cout, po);
   std::vector<arm::TrialResult> results;
   std::string jsonl;
-  const auto t0 = std::chrono::steady_clock::now();
-  int64_t done = 0;
   for (const arm::TrialCase& c : cases) {
     for (int k = 0; k < args.trials; ++k) {
       const auto ts = std::chrono::steady_clock::now();
@@ -147,6 +150,29 @@ void run_trials(const TrialsArgs& args) {
     write_file_atomically(out / "trials.jsonl", jsonl);  // a stopped run keeps the cases it finished
   }
   progress.finish();
+  return results;
+}
+
+void run_trials(const TrialsArgs& args) {
+  if (args.trials < 1) throw std::invalid_argument("trials: --trials must be at least 1");
+  if (args.run.empty() && !args.ground_truth)
+    throw std::invalid_argument("trials: give --run R (a trained model) or --ground-truth (or both)");
+  const std::vector<arm::TrialCase> cases = arm::trial_cases(args.scenario);
+  const auto paper = arm::read_paper_manipulation(published_data_dir(args.data_dir) / "paper_manipulation.csv");
+  const arm::TrialOptions options = trial_options(args);
+
+  // The methods: each run's affordance detector; the class-aware detector for the compound tasks.
+  const bool compound =
+      std::any_of(cases.begin(), cases.end(), [](const arm::TrialCase& c) { return c.scenario == "pddl"; });
+  const Methods methods = trial_methods(args, compound);
+  std::vector<std::string> method_names;
+  for (const auto& m : methods.methods) method_names.push_back(m.name);
+
+  const fs::path out = args.out;
+  fs::create_directories(out);
+  const auto t0 = std::chrono::steady_clock::now();
+  int64_t done = 0;
+  const std::vector<arm::TrialResult> results = run_cases(cases, methods.methods, options, args, out, done);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const std::string md = arm::trial_tables(results, method_names, paper, arm::TableFormat::kMarkdown);
@@ -155,7 +181,7 @@ void run_trials(const TrialsArgs& args) {
   write_file_atomically(out / "tables.tex", arm::trial_tables(results, method_names, paper, arm::TableFormat::kLatex));
   write_file_atomically(out / "failures.md", failures);
   std::cout << "\n" << md << "Failures:\n\n" << failures << "\n"
-            << results.size() << " trials (" << done << " scenes x " << methods.size() << " method(s)) in "
+            << results.size() << " trials (" << done << " scenes x " << methods.methods.size() << " method(s)) in "
             << train::format_duration(seconds) << " -> " << out.string() << "/ (tables.md, tables.tex, failures.md, "
             << "trials.jsonl" << (options.pictures ? ", pictures/" : "") << ")\n";
 }
