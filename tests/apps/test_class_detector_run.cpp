@@ -20,15 +20,9 @@ namespace {
 // The tiny set's tools are one per category, so the instance split has no test side: an image-wise split puts
 // every category on both sides.
 std::filesystem::path train_tiny_class_run(const std::filesystem::path& run) {
-  train::TrainOptions options;
-  std::ostringstream quiet;
-  options.log = &quiet;
-  train::run_training(train::tiny_experiment(run, 4,
-                                             {"model.detector=classes", "model.score_threshold=0",
-                                              "model.max_detections=3", "data.split=image",
-                                              "data.image_test_fraction=0.5"}),
-                      options);
-  return run;
+  return train::train_tiny_run(run, 4,
+                               {"model.detector=classes", "model.score_threshold=0", "model.max_detections=3",
+                                "data.split=image", "data.image_test_fraction=0.5"});
 }
 
 TEST(ClassDetectorRun, TrainsPredictsCategoriesAndReportsDetectionAccuracy) {

@@ -4,13 +4,10 @@
 
 #include <fstream>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "datasets/umd_dataset.h"
 #include "eval/evaluate.h"
 #include "eval/prediction_io.h"
 #include "eval/protocol.h"
-#include "tests/run_affctx.h"
 #include "tests/train/temp_dir.h"
 #include "tests/train/tiny_run.h"
 #include "train/trainer.h"
@@ -18,18 +15,9 @@
 namespace affctx::eval {
 namespace {
 
-// A run folder of the tiny network after 3 iterations, keeping every box it makes (score threshold 0).
-std::filesystem::path train_tiny_run(const std::filesystem::path& run) {
-  train::TrainOptions options;
-  std::ostringstream quiet;
-  options.log = &quiet;
-  train::run_training(train::tiny_experiment(run, 3, {"model.score_threshold=0"}), options);
-  return run;
-}
-
 TEST(Evaluate, ScoresTheSideAsTheNetworkOnTheLoadersSamples) {
   train::TempDir dir;
-  const std::filesystem::path run = train_tiny_run(dir / "run");
+  const std::filesystem::path run = train::train_tiny_run(dir / "run", 3, {"model.score_threshold=0"});
 
   const train::Predictor predictor = train::Predictor::from_run(run, {0.f, {}});  // the loader path has no zoom
   EvaluationOptions options;
@@ -96,38 +84,6 @@ TEST(PredictionIo, WritesAndReadsBackTheDetections) {
   EXPECT_FLOAT_EQ(back[0].objectness, 0.9f);
   EXPECT_EQ(describe_object(back[0], 1), "#1 box [4 4 16 16] objectness 0.900: cut 100 px (p 0.50)");
   EXPECT_THROW(objects_from_json(nlohmann::json::object(), "x.json"), std::runtime_error);
-}
-
-TEST(InferCommand, WritesEachFramesFilesAndRefusesAMismatchedDepth) {
-  train::TempDir dir;
-  const std::filesystem::path run = train_tiny_run(dir / "run");
-  const std::filesystem::path tool = train::tiny_dataset() / "tools" / "knife_01";
-  const std::string rgb = (tool / "knife_01_00000001_rgb.jpg").string();
-
-  const testing::Outcome one = testing::run_affctx("infer --run " + run.string() + " --rgb " + rgb + " --out " +
-                                                   (dir / "one").string() + " --maps");
-  ASSERT_EQ(one.exit_code, 0) << one.output;
-  EXPECT_NE(one.output.find("#1 box ["), std::string::npos) << one.output;
-  for (const char* f : {"detections.json", "label.png", "overlay.png", "maps/grasp.png"})
-    EXPECT_TRUE(std::filesystem::exists(dir / "one" / f)) << f;
-
-  const testing::Outcome all =
-      testing::run_affctx("infer --run " + run.string() + " --frames " + tool.string() + " --out " + (dir / "all").string());
-  ASSERT_EQ(all.exit_code, 0) << all.output;
-  EXPECT_TRUE(std::filesystem::exists(dir / "all" / "knife_01_00000002" / "detections.json")) << all.output;
-
-  const std::filesystem::path small = dir / "small_depth.png";
-  cv::imwrite(small.string(), cv::Mat(10, 10, CV_16U, cv::Scalar(700)));
-  const testing::Outcome bad = testing::run_affctx("infer --run " + run.string() + " --rgb " + rgb + " --depth " +
-                                                   small.string() + " --out " + (dir / "bad").string());
-  EXPECT_NE(bad.exit_code, 0);
-  EXPECT_NE(bad.output.find("small_depth.png': the depth map (it must match its colour image) is 10x10"),
-            std::string::npos) << bad.output;
-  const testing::Outcome missing = testing::run_affctx("infer --run " + run.string() + " --rgb " + rgb + " --depth " +
-                                                       (dir / "none.png").string());
-  EXPECT_NE(missing.exit_code, 0);
-  EXPECT_NE(missing.output.find("none.png': missing file"), std::string::npos) << missing.output;
-  EXPECT_FALSE(std::filesystem::exists(dir / "bad" / "detections.json")) << "nothing written for a bad frame";
 }
 
 }  // namespace

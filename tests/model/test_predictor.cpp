@@ -20,11 +20,7 @@ const std::filesystem::path& tiny_run_dir() {
     const std::filesystem::path out =
         std::filesystem::temp_directory_path() / ("affctx_predictor_run_" + std::to_string(::getpid()));
     std::filesystem::remove_all(out);
-    TrainOptions options;
-    std::ostringstream quiet;
-    options.log = &quiet;
-    run_training(tiny_experiment(out, 2, {"model.score_threshold=0", "model.max_detections=3"}), options);
-    return out;
+    return train_tiny_run(out, 2, {"model.score_threshold=0", "model.max_detections=3"});
   }();
   return dir;
 }

@@ -5,12 +5,14 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "synth/synth.h"
 #include "model/experiment.h"
 #include "train/loss_log.h"
+#include "train/trainer.h"
 
 namespace affctx::train {
 
@@ -87,6 +89,17 @@ inline Experiment tiny_experiment(const std::filesystem::path& out, int64_t iter
   std::vector<std::string> overrides = tiny_overrides(out, iterations);
   overrides.insert(overrides.end(), extra.begin(), extra.end());
   return load_experiment(tiny_config_path(), overrides);
+}
+
+// A run folder in `out` of the tiny network trained `iterations` iterations with the `extra` overrides, without
+// output: for the tests that need a trained run to predict, evaluate or infer with.
+inline std::filesystem::path train_tiny_run(const std::filesystem::path& out, int64_t iterations,
+                                            const std::vector<std::string>& extra = {}) {
+  TrainOptions options;
+  std::ostringstream quiet;
+  options.log = &quiet;
+  run_training(tiny_experiment(out, iterations, extra), options);
+  return out;
 }
 
 // The end-to-end run (test_end_to_end.cpp): the Obj-wise variant of the CPU-scale network as shipped (320x240
