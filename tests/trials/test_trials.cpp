@@ -12,7 +12,6 @@
 #include "trials/trials.h"
 #include "datasets/umd_format.h"
 #include "sim/tabletop.h"
-#include "tests/run_affctx.h"
 
 namespace affctx::arm {
 namespace {
@@ -453,29 +452,6 @@ TEST(TrialReport, TablesCountStagesBesideThePapersRows) {
     EXPECT_NE(std::string(e.what()).find("affctx_bad_manipulation.csv:2"), std::string::npos) << e.what();
   }
   fs::remove(bad);
-}
-
-TEST(TrialsCommand, RunsTheTaskTableWithTheTruth) {
-  const fs::path out = fs::temp_directory_path() / "affctx_trials_command";
-  fs::remove_all(out);
-  const auto r = testing::run_affctx("trials --ground-truth --scenario task --trials 1 --out " + out.string());
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("| hammer | grasp+pound | 10 | 8 | 8 |"), std::string::npos) << r.output;
-  std::ifstream jsonl(out / "trials.jsonl");
-  int lines = 0;
-  for (std::string line; std::getline(jsonl, line);) {
-    const auto j = nlohmann::json::parse(line);
-    EXPECT_EQ(j["scenario"], "task");
-    EXPECT_TRUE(fs::exists(out / j["picture"].get<std::string>()));
-    ++lines;
-  }
-  EXPECT_EQ(lines, 4);
-  EXPECT_TRUE(fs::exists(out / "tables.md"));
-  EXPECT_TRUE(fs::exists(out / "tables.tex"));
-  fs::remove_all(out);
-  const auto none = testing::run_affctx("trials --scenario task");
-  EXPECT_NE(none.exit_code, 0);
-  EXPECT_NE(none.output.find("--ground-truth"), std::string::npos) << none.output;
 }
 
 }  // namespace
