@@ -121,10 +121,7 @@ std::optional<std::vector<arm::ClassDetection>> class_boxes(const PlanArgs& args
   if (!args.detections.empty() && !args.detector_run.empty())
     throw std::invalid_argument("plan: give --detections or --detector-run, not both");
   if (!args.detections.empty()) return arm::read_class_detections(args.detections);
-  const train::Predictor detector = train::Predictor::from_run(args.detector_run);
-  if (detector.model().config().detector != "classes")
-    throw std::invalid_argument("plan: --detector-run " + args.detector_run + " is not a class-aware model "
-                                "(model.detector: classes)");
+  const train::Predictor detector = arm::load_class_detector(args.detector_run, "plan: --detector-run");
   return arm::class_detections(detector.predict(frame.image.bgr, frame.image.depth, frame.rgb));
 }
 

@@ -69,10 +69,8 @@ struct Methods {
 Methods trial_methods(const TrialsArgs& args, bool compound) {
   Methods all;
   if (!args.detector_run.empty()) {
-    all.detector = std::make_shared<train::Predictor>(train::Predictor::from_run(args.detector_run));
-    if (all.detector->model().config().detector != "classes")
-      throw std::invalid_argument("trials: --detector-run " + args.detector_run +
-                                  " is not a class-aware model (model.detector: classes)");
+    all.detector =
+        std::make_shared<train::Predictor>(arm::load_class_detector(args.detector_run, "trials: --detector-run"));
   }
   std::vector<arm::TrialMethod>& methods = all.methods;
   std::vector<std::string> runs;

@@ -88,4 +88,11 @@ Association associate(const std::vector<Box>& objects, const std::vector<ClassDe
   return result;
 }
 
+train::Predictor load_class_detector(const std::filesystem::path& run, const std::string& what) {
+  train::Predictor detector = train::Predictor::from_run(run);
+  if (detector.model().config().detector != "classes")
+    throw std::invalid_argument(what + " " + run.string() + " is not a class-aware model (model.detector: classes)");
+  return detector;
+}
+
 }  // namespace affctx::arm

@@ -29,6 +29,11 @@ std::vector<ClassDetection> read_class_detections(const std::filesystem::path& f
 // score.
 std::vector<ClassDetection> class_detections(const train::Prediction& prediction);
 
+// The class-aware detector of a training run folder (model.detector: classes), for naming the objects a task
+// names. Another kind of run is std::invalid_argument "<what> <run> is not a class-aware model (model.detector:
+// classes)"; `what` says where the run was given ("plan: --detector-run").
+train::Predictor load_class_detector(const std::filesystem::path& run, const std::string& what);
+
 struct AssociationOptions {
   double min_iou = 0.5;         // a pair overlaps at least this much
   double max_size_ratio = 2.0;  // and the larger box's area is at most this times the smaller's

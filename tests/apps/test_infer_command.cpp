@@ -1,5 +1,6 @@
 // `affctx infer` end to end on a tiny trained run: one frame and a folder of frames write their files, a depth map
-// of another size or a missing one is refused naming the file, and nothing is written for a bad frame.
+// of another size or a missing one is refused naming the file, and nothing is written for a bad frame. And
+// `affctx plan` refuses a --detector-run that is not a class-aware model.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -43,6 +44,20 @@ TEST(InferCommand, WritesEachFramesFilesAndRefusesAMismatchedDepth) {
   EXPECT_NE(missing.exit_code, 0);
   EXPECT_NE(missing.output.find("none.png': missing file"), std::string::npos) << missing.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "bad" / "detections.json")) << "nothing written for a bad frame";
+}
+
+TEST(PlanCommand, ADetectorRunThatIsNotClassAwareIsRefusedNamingIt) {
+  train::TempDir dir;
+  const std::filesystem::path run = train::train_tiny_run(dir / "run", 1, {"model.score_threshold=0"});
+  const std::string rgb = (train::tiny_dataset() / "tools" / "knife_01" / "knife_01_00000001_rgb.jpg").string();
+  const testing::Outcome r = testing::run_affctx("plan --run " + run.string() + " --rgb " + rgb +
+                                                 " --goal \"held ?x\" --detector-run " + run.string() + " --out " +
+                                                 (dir / "plan").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("plan: --detector-run " + run.string() + " is not a class-aware model (model.detector: "
+                          "classes)"),
+            std::string::npos)
+      << r.output;
 }
 
 }  // namespace
