@@ -12,6 +12,11 @@ struct CameraIntrinsics {
   // The same camera at another resolution: the focal lengths scale with the image and the image's centre stays its
   // centre (cx' = (cx + 0.5) * new_width / width - 0.5). Throws std::invalid_argument on a size below 1x1.
   CameraIntrinsics resized(int new_width, int new_height) const;
+
+  // Whether `other` back-projects a pixel to the same ray (the same fx, fy, cx, cy exactly; the size aside).
+  bool same_projection(const CameraIntrinsics& other) const {
+    return fx == other.fx && fy == other.fy && cx == other.cx && cy == other.cy;
+  }
 };
 
 }  // namespace affctx

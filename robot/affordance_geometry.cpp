@@ -32,17 +32,14 @@ datasets::PlaneCandidates frame_planes(const cv::Mat& depth_mm, const Camera& ca
                                        const datasets::PlaneCandidates* found) {
   if (depth_mm.type() != CV_16U) throw std::invalid_argument("table_plane: the depth map must be CV_16U (mm)");
   const CameraIntrinsics& k = camera.intrinsics;
-  if (found && found->fit && found->size == depth_mm.size() && found->intrinsics.fx == k.fx &&
-      found->intrinsics.fy == k.fy && found->intrinsics.cx == k.cx && found->intrinsics.cy == k.cy)
-    return *found;
+  if (found && found->fit && found->size == depth_mm.size() && found->intrinsics.same_projection(k)) return *found;
   cv::Mat depth_f;
   depth_mm.convertTo(depth_f, CV_32F);
   return datasets::find_planes(depth_f, k);
 }
 
 TablePlane table_plane(const datasets::PlaneCandidates& planes, const Camera& camera, const cv::Rect* roi) {
-  if (planes.intrinsics.fx != camera.intrinsics.fx || planes.intrinsics.fy != camera.intrinsics.fy ||
-      planes.intrinsics.cx != camera.intrinsics.cx || planes.intrinsics.cy != camera.intrinsics.cy)
+  if (!planes.intrinsics.same_projection(camera.intrinsics))
     throw std::invalid_argument("table_plane: the planes were found with another camera than this one");
   cv::Rect clipped;
   if (roi) {
