@@ -1,27 +1,32 @@
-// Loss curves as a PNG: one faint line per term with its smoothed running mean drawn over it, axes with ticks,
-// a legend, optionally a log-scale y axis. Drawn with OpenCV and written atomically, so a viewer that reloads the
-// file while the run redraws it never sees half an image.
+// Training curves as small multiples (core/plot.h, drawn by gnuplot): one panel per loss term, the gradient norm,
+// the learning rate and the speed, each with its raw values faint and their running mean bold, on its own axis.
+// The same panels go into loss.png (written atomically at every checkpoint) and into a run's report page.
 #pragma once
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "core/plot.h"
 #include "train/loss_log.h"
 
 namespace affctx {
 namespace train {
 
 struct LossPlotOptions {
-  int width = 1000;
-  int height = 600;
-  bool log_y = true;      // non-positive values are left out on a log axis
-  int smooth_window = 20;  // iterations in the trailing running mean; 1 draws the raw values only
-  std::string title = "training loss";
+  int smooth_window = 20;          // iterations in the trailing running mean; 1 draws the raw values only
+  double images_per_iteration = 0;  // images per row over all ranks, for the images/s panel (0: no such panel)
+  std::string title = "training";
+  PlotOptions plot;                 // figure size and grid
 };
 
-// Plots every term of `table` (non-finite values are skipped) against the iteration. Throws std::runtime_error
-// naming the file when it cannot be written, std::invalid_argument for an empty table.
+// The panels for `table`: each loss term ("total" and "grad_norm" included), the learning rate and, with
+// images_per_iteration, images/s from the rows' seconds. A panel goes to a log axis when its positive values
+// span more than two decades. Throws std::invalid_argument for a table without terms.
+std::vector<PlotPanel> loss_panels(const LossTable& table, const LossPlotOptions& options = {});
+
+// Draws loss_panels(table) into a PNG. Throws std::invalid_argument for an empty table, PlotError when gnuplot is
+// missing or fails, std::runtime_error naming the file when it cannot be written.
 void plot_losses(const LossTable& table, const std::filesystem::path& png_path, const LossPlotOptions& options = {});
 
 // Reads a loss log (train/loss_log.h) and plots it.

@@ -141,6 +141,7 @@ struct Trainer::State {
   int64_t per_epoch_images = 0, total_images = 0;
   int64_t position = 0, iteration = 0, done_here = 0;
   bool stop_anywhere = false;
+  bool plot_warned = false;  // the loss curve could not be drawn (said once)
   double allreduce_seconds = 0;
   double wait_seconds = 0, compute_seconds = 0;
   std::chrono::steady_clock::time_point t0;
@@ -417,9 +418,14 @@ void Trainer::checkpoint() {
     const std::filesystem::path path =
         s.checkpoints.save(s.iteration, parameter_tensors(s.params), optimizer_state, meta);
     try {
-      plot_loss_log(s.loss_log->path(), s.ex.output_dir / "loss.png");
+      LossPlotOptions plot;
+      plot.images_per_iteration = static_cast<double>(s.batch);
+      plot.title = s.ex.name;
+      plot_loss_log(s.loss_log->path(), s.ex.output_dir / "loss.png", plot);
     } catch (const std::exception& e) {
-      s.progress->message(std::string("warning: loss curve not drawn: ") + e.what());
+      // Said once: a machine without gnuplot would otherwise repeat it at every checkpoint.
+      if (!s.plot_warned) s.progress->message(std::string("warning: loss curve not drawn: ") + e.what());
+      s.plot_warned = true;
     }
     s.progress->message("checkpoint " + path.string());
   }

@@ -59,7 +59,38 @@ TEST(LossLog, MalformedLogNamesFileAndLine) {
   EXPECT_THROW(read_loss_log(dir / "nohead.csv"), std::runtime_error);
 }
 
-TEST(LossPlot, WritesAPngThatOpenCvReads) {
+TEST(LossPlot, OnePanelPerTermPlusLearningRateAndSpeed) {
+  LossTable table;
+  table.terms = {"rpn_cls", "bbox", "total"};
+  table.values.resize(3);
+  for (int i = 1; i <= 300; ++i) {
+    table.iterations.push_back(i);
+    table.values[0].push_back(1.0 / i + 0.01 * (i % 7));
+    table.values[1].push_back(i == 1 ? 2e-6 : 0.5 * std::exp(-i / 100.0));  // five decades: a log axis
+    table.values[2].push_back(i == 50 ? std::nan("") : 2.0 + 0.1 * (i % 3));
+    table.lr.push_back(0.001);
+    table.seconds.push_back(0.5);
+  }
+  LossPlotOptions options;
+  options.images_per_iteration = 2;
+  const std::vector<PlotPanel> panels = loss_panels(table, options);
+  ASSERT_EQ(panels.size(), 5u);
+  EXPECT_EQ(panels[0].title, "rpn_cls");
+  EXPECT_EQ(panels[3].title, "learning rate");
+  EXPECT_EQ(panels[4].title, "images/s");
+  EXPECT_TRUE(panels[1].log_y);
+  EXPECT_FALSE(panels[2].log_y);
+  // A term: its raw values faint, their running mean bold; the speed is images per row over the row's seconds.
+  ASSERT_EQ(panels[0].series.size(), 2u);
+  EXPECT_TRUE(panels[0].series[0].faint);
+  EXPECT_FALSE(panels[0].series[1].faint);
+  EXPECT_DOUBLE_EQ(panels[4].series[0].y[10], 4.0);
+  // No speed panel without the images per row.
+  EXPECT_EQ(loss_panels(table).size(), 4u);
+  EXPECT_THROW(loss_panels(LossTable{}), std::invalid_argument);
+}
+
+TEST(LossPlot, WritesAPngOfSmallMultiples) {
   TempDir dir;
   LossTable table;
   table.terms = {"rpn_cls", "mask", "total"};
@@ -68,25 +99,29 @@ TEST(LossPlot, WritesAPngThatOpenCvReads) {
     table.iterations.push_back(i);
     table.values[0].push_back(1.0 / i + 0.01 * (i % 7));
     table.values[1].push_back(2.0 * std::exp(-i / 100.0));
-    table.values[2].push_back(i == 50 ? std::nan("") : table.values[0].back() + table.values[1].back());
+    table.values[2].push_back(table.values[0].back() + table.values[1].back());
     table.lr.push_back(0.001);
     table.seconds.push_back(1.0);
   }
-  plot_losses(table, dir / "loss.png");
+  LossPlotOptions options;
+  options.images_per_iteration = 1;
+  plot_losses(table, dir / "loss.png", options);
   const cv::Mat image = cv::imread((dir / "loss.png").string());
   ASSERT_FALSE(image.empty());
-  EXPECT_EQ(image.cols, 1000);
-  EXPECT_EQ(image.rows, 600);
-  // Curves were drawn: the plot area is not all white.
-  cv::Mat gray;
-  cv::cvtColor(image(cv::Rect(100, 60, 600, 450)), gray, cv::COLOR_BGR2GRAY);
-  EXPECT_GT(cv::countNonZero(gray < 200), 500);
-
-  LossPlotOptions linear;
-  linear.log_y = false;
-  linear.smooth_window = 1;
-  plot_losses(table, dir / "linear.png", linear);
-  EXPECT_FALSE(cv::imread((dir / "linear.png").string()).empty());
+  // Five panels on three columns: two rows of the default panel height under the title.
+  EXPECT_EQ(image.cols, options.plot.width);
+  EXPECT_EQ(image.rows, 2 * options.plot.panel_height + 30);
+  // Something was drawn in the first panel (top left) and in the last (second row, second column); the third cell
+  // of the second row stays blank.
+  const int w = image.cols / 3, h = options.plot.panel_height;
+  auto inked = [&](int column, int row) {
+    cv::Mat gray;
+    cv::cvtColor(image(cv::Rect(column * w + 10, 30 + row * h + 10, w - 20, h - 20)), gray, cv::COLOR_BGR2GRAY);
+    return cv::countNonZero(gray < 200);
+  };
+  EXPECT_GT(inked(0, 0), 500);
+  EXPECT_GT(inked(1, 1), 500);
+  EXPECT_EQ(inked(2, 1), 0);
   EXPECT_THROW(plot_losses(LossTable{}, dir / "empty.png"), std::invalid_argument);
 }
 
