@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "apps/command.h"
+#include "apps/report_page.h"
 #include "eval/evaluate.h"
 #include "model/predictor.h"
 
@@ -35,6 +36,12 @@ void run_eval(const EvalArgs& args) {
   options.log = &std::cout;
   options.workers = args.workers;
   eval::evaluate(predictor, options);
+  // The page is a view of the files just written: if it cannot be made, they still stand.
+  try {
+    write_report_page({options.out_dir, {}, {}}, &std::cout);
+  } catch (const std::exception& e) {
+    std::cout << "warning: no report page: " << e.what() << "\n";
+  }
 }
 
 Registration eval_command("eval", "Evaluate a trained run: weighted F-measures, ranked scores, overlays",

@@ -13,6 +13,7 @@
 
 #include "apps/command.h"
 #include "apps/data_dir.h"
+#include "apps/report_page.h"
 #include "trials/trial_report.h"
 #include "trials/trials.h"
 #include "core/atomic_file.h"
@@ -182,6 +183,12 @@ void run_trials(const TrialsArgs& args) {
             << results.size() << " trials (" << done << " scenes x " << methods.methods.size() << " method(s)) in "
             << format_duration(seconds) << " -> " << out.string() << "/ (tables.md, tables.tex, failures.md, "
             << "trials.jsonl" << (options.pictures ? ", pictures/" : "") << ")\n";
+  // The page is a view of the files just written: if it cannot be made, they still stand.
+  try {
+    write_report_page({{}, out, {}}, &std::cout);
+  } catch (const std::exception& e) {
+    std::cout << "warning: no report page: " << e.what() << "\n";
+  }
 }
 
 Registration trials_command(
