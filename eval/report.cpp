@@ -59,7 +59,18 @@ std::string markdown_table(const std::string& title, const ProtocolTable& table)
   return md.str();
 }
 
-std::string safe_file_name(const std::string& id) {
+// A panel's caption at its top left, white on a dark outline so that it reads on light images too; sized to the
+// panel (about 11 pixels high on a 320-pixel panel).
+void draw_caption(cv::Mat& panel, const std::string& text) {
+  const double font_scale = std::max(0.35, 0.5 * panel.cols / 320.0);
+  const cv::Point at(6, static_cast<int>(6 + 22 * font_scale));
+  cv::putText(panel, text, at, cv::FONT_HERSHEY_SIMPLEX, font_scale, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+  cv::putText(panel, text, at, cv::FONT_HERSHEY_SIMPLEX, font_scale, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+}
+
+}  // namespace
+
+std::string image_file_name(const std::string& id) {
   std::string out = id.empty() ? std::string("image") : id;
   for (char& c : out) {
     const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
@@ -67,8 +78,6 @@ std::string safe_file_name(const std::string& id) {
   }
   return out;
 }
-
-}  // namespace
 
 const std::array<cv::Vec3b, kNumAffordances + 1>& affordance_colours_bgr() {
   static const std::array<cv::Vec3b, kNumAffordances + 1> colours = [] {
@@ -94,6 +103,27 @@ cv::Mat render_comparison(const cv::Mat& bgr, const cv::Mat& pred_label, const c
   cv::Mat both;
   cv::hconcat(pred, gt, both);
   return both;
+}
+
+cv::Mat render_strip(const cv::Mat& bgr, const cv::Mat& pred_label, const cv::Mat& gt_label, int max_width) {
+  if (pred_label.size() != gt_label.size())
+    throw std::invalid_argument("render_strip: the predicted and ground-truth label maps differ in size");
+  std::vector<cv::Mat> panels = {
+      bgr.empty() ? cv::Mat(gt_label.size(), CV_8UC3, cv::Scalar(128, 128, 128)) : bgr.clone(),
+      render_overlay(bgr, pred_label), render_overlay(bgr, gt_label)};
+  const int panel_width = std::min(gt_label.cols, std::max(1, max_width / 3));
+  const char* captions[] = {"input", "prediction", "ground truth"};
+  for (size_t p = 0; p < panels.size(); ++p) {
+    if (panel_width < panels[p].cols) {
+      // Area averaging: the shrunk overlay keeps its colours inside the labelled regions.
+      const int height = std::max(1, (panels[p].rows * panel_width + panels[p].cols / 2) / panels[p].cols);
+      cv::resize(panels[p], panels[p], {panel_width, height}, 0, 0, cv::INTER_AREA);
+    }
+    draw_caption(panels[p], captions[p]);
+  }
+  cv::Mat strip;
+  cv::hconcat(panels, strip);
+  return strip;
 }
 
 nlohmann::json scores_to_json(const RunInfo& info, size_t images, const ProtocolTable& fmeasure,
@@ -136,7 +166,7 @@ void EvalReport::add_image(EvalImage image, const cv::Mat& bgr) {
   if (overlay && !image.pred_label.empty() && image.pred_label.size() == image.gt_label.size()) {
     std::vector<uint8_t> png;
     cv::imencode(".png", render_comparison(bgr, image.pred_label, image.gt_label), png);
-    write_file_atomically(eval_dir() / "overlays" / (safe_file_name(image.id) + ".png"),
+    write_file_atomically(eval_dir() / "overlays" / (image_file_name(image.id) + ".png"),
                           std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
     ++overlays_written_;
   }

@@ -24,6 +24,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "eval/protocol.h"
 
@@ -59,6 +60,8 @@ class EvalReport {
   // Scores what is left and writes scores.json, scores.md, per_image.csv. extra is merged into scores.json
   // (e.g. {"timing": {"inference_seconds": 12.5}}). Returns the scores.json content.
   nlohmann::json finish(const nlohmann::json& extra = nlohmann::json::object());
+  // Every image's scores, in the order added (complete after finish).
+  const std::vector<ImageScores>& image_scores() const { return accumulator_.scores(); }
 
   std::filesystem::path eval_dir() const { return run_dir_ / "eval"; }
 
@@ -81,11 +84,16 @@ const std::array<cv::Vec3b, kNumAffordances + 1>& affordance_colours_bgr();
 cv::Mat render_overlay(const cv::Mat& bgr, const cv::Mat& label);
 // Prediction overlay | ground-truth overlay, side by side, each captioned.
 cv::Mat render_comparison(const cv::Mat& bgr, const cv::Mat& pred_label, const cv::Mat& gt_label);
+// Input | prediction overlay | ground-truth overlay, captioned "input", "prediction", "ground truth", each panel
+// shrunk (never enlarged) to at most max_width / 3 pixels wide, for a gallery of frames. bgr: CV_8UC3 of
+// the label maps' size, or empty (grey); throws std::invalid_argument when the two label maps differ in size.
+cv::Mat render_strip(const cv::Mat& bgr, const cv::Mat& pred_label, const cv::Mat& gt_label, int max_width = 960);
+
+// An image id as a file name (overlays, gallery): characters other than letters, digits, '-', '_', '.' become '_'.
+std::string image_file_name(const std::string& id);
 
 // scores.json's content for one run (see the layout above).
 nlohmann::json scores_to_json(const RunInfo& info, size_t images, const ProtocolTable& fmeasure,
                               const std::optional<ProtocolTable>& ranked, bool legacy_umd_averaging);
-
-
 
 }  // namespace affctx::eval

@@ -1,5 +1,5 @@
-// The evaluated-run directory (report.h), the tables built from it (tables.h), and the `affctx wfb` and
-// `affctx tables` commands on fixture runs written here.
+// The evaluated-run directory (report.h) and its pictures (the overlays, the gallery's strips), the tables built
+// from it (tables.h), and the `affctx wfb` and `affctx tables` commands on fixture runs written here.
 #include <gtest/gtest.h>
 
 #include "tests/run_affctx.h"
@@ -130,6 +130,47 @@ TEST(EvalReport, OverlayColoursAreThePapers) {
   EXPECT_EQ(c[6], cv::Vec3b(0, 165, 255));  // support orange
   EXPECT_GT(c[7][0], c[4][0]);              // wrap-grasp blue, brighter than contain's dark blue
   EXPECT_EQ(c[4][1] + c[4][2], 0);
+}
+
+TEST(RenderStrip, ThreeCaptionedPanelsInThePapersColours) {
+  const cv::Mat bgr(120, 160, CV_8UC3, cv::Scalar(40, 40, 40));
+  cv::Mat gt = cv::Mat::zeros(120, 160, CV_8UC1), pred = gt.clone();
+  gt(cv::Rect(80, 60, 40, 40)).setTo(1);    // grasp
+  pred(cv::Rect(20, 60, 40, 40)).setTo(2);  // cut
+  const cv::Mat strip = render_strip(bgr, pred, gt);
+  ASSERT_EQ(strip.type(), CV_8UC3);
+  EXPECT_EQ(strip.cols, 3 * 160) << "small frames are not enlarged";
+  EXPECT_EQ(strip.rows, 120);
+  // Half image, half the paper's colour: (40 + c + 1) / 2.
+  const auto over_grey = [](const cv::Vec3b& c) {
+    return cv::Vec3b((40 + c[0] + 1) / 2, (40 + c[1] + 1) / 2, (40 + c[2] + 1) / 2);
+  };
+  const cv::Vec3b grasp_over_grey = over_grey(affordance_colours_bgr()[1]);
+  const cv::Vec3b cut_over_grey = over_grey(affordance_colours_bgr()[2]), grey(40, 40, 40);
+  EXPECT_EQ(strip.at<cv::Vec3b>(80, 100), grey) << "input panel: the image";
+  EXPECT_EQ(strip.at<cv::Vec3b>(80, 160 + 40), cut_over_grey) << "prediction panel, where pred is cut";
+  EXPECT_EQ(strip.at<cv::Vec3b>(80, 160 + 100), grey) << "prediction panel, where only the gt has grasp";
+  EXPECT_EQ(strip.at<cv::Vec3b>(80, 320 + 100), grasp_over_grey) << "ground-truth panel, where gt is grasp";
+  EXPECT_EQ(strip.at<cv::Vec3b>(80, 320 + 40), grey) << "ground-truth panel, where only the prediction has cut";
+  for (int panel = 0; panel < 3; ++panel) {
+    double brightest = 0;
+    cv::Mat channels;
+    cv::extractChannel(strip(cv::Rect(panel * 160, 0, 80, 24)), channels, 0);
+    cv::minMaxLoc(channels, nullptr, &brightest);
+    EXPECT_GT(brightest, 200) << "panel " << panel << " has its white caption at the top left";
+  }
+  EXPECT_THROW(render_strip(bgr, pred(cv::Rect(0, 0, 80, 60)).clone(), gt), std::invalid_argument);
+}
+
+TEST(RenderStrip, LargeFramesShrinkToTheWidthKeepingRegionColours) {
+  const cv::Mat bgr(960, 1280, CV_8UC3, cv::Scalar(40, 40, 40));
+  cv::Mat gt = cv::Mat::zeros(960, 1280, CV_8UC1);
+  gt(cv::Rect(400, 400, 400, 400)).setTo(1);
+  const cv::Mat strip = render_strip(bgr, gt, gt);
+  EXPECT_EQ(strip.cols, 960);
+  EXPECT_EQ(strip.rows, 240);
+  EXPECT_EQ(strip.at<cv::Vec3b>(150, 640 + 150), cv::Vec3b(20, 20, 148)) << "the middle of the grasp region";
+  EXPECT_EQ(render_strip(cv::Mat(), gt, gt, 300).cols, 300) << "empty image: grey panels";
 }
 
 std::vector<PublishedRow> published_rows() {
