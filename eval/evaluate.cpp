@@ -18,6 +18,7 @@
 #include "datasets/provenance.h"
 #include "datasets/umd_dataset.h"
 #include "eval/detection_accuracy.h"
+#include "eval/gallery.h"
 #include "eval/report.h"
 #include "core/progress.h"
 
@@ -123,6 +124,36 @@ RunInfo run_info(const train::Predictor& predictor, const datasets::UmdDataset& 
   return info;
 }
 
+// Frame i of the side read from its files and predicted.
+PredictedFrame predict_frame(const train::Predictor& predictor, const datasets::UmdDataset& data,
+                             const datasets::DatasetOptions& data_options, size_t i) {
+  const datasets::FrameRecord& record = data.frame(i);
+  const datasets::FramePaths paths = datasets::frame_paths(data.root(), record.tool, record.frame);
+  PredictedFrame out;
+  out.raw = datasets::read_raw_frame(paths, data_options.expected_width, data_options.expected_height);
+  out.prediction = predictor.predict(out.raw.bgr, out.raw.depth, paths.rgb);
+  return out;
+}
+
+// The gallery of the scored frames. The picks need every frame's score, so their frames (at most 3 x 7) are
+// predicted again once scoring is done, rather than every frame's images being kept until then.
+// Returns the number of frames in it.
+size_t write_gallery_of(const std::vector<ImageScores>& scores, const std::filesystem::path& eval_dir,
+                        const train::Predictor& predictor, const datasets::UmdDataset& data,
+                        const datasets::DatasetOptions& data_options, size_t workers) {
+  const std::vector<GalleryPick> picks = pick_gallery(scores);
+  const std::vector<size_t> frames = gallery_frames(picks);
+  std::map<size_t, cv::Mat> strips;
+  FramePipeline pipeline(frames.size(), workers,
+                         [&](size_t k) { return predict_frame(predictor, data, data_options, frames[k]); });
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const PredictedFrame frame = pipeline.take(k);
+    strips[frames[k]] = render_strip(frame.raw.bgr, frame.prediction.label, frame.raw.label);
+  }
+  write_gallery(eval_dir, picks, scores, strips);
+  return frames.size();
+}
+
 // A predicted frame as the report scores it; for a ranked run its rank maps and predicted maps are moved out.
 EvalImage scored_image(const datasets::FrameRecord& record, PredictedFrame& frame, bool ranked) {
   datasets::RawFrame& raw = frame.raw;
@@ -197,17 +228,9 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
   DetectionAccuracy detection_accuracy;
   double inference_seconds = 0;
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  FramePipeline pipeline(count, options.workers > 0 ? static_cast<size_t>(options.workers) : cores,
-                         [&](size_t i) {
-                           const datasets::FrameRecord& record = data.frame(i);
-                           const datasets::FramePaths paths =
-                               datasets::frame_paths(data.root(), record.tool, record.frame);
-                           PredictedFrame out;
-                           out.raw = datasets::read_raw_frame(paths, data_options.expected_width,
-                                                              data_options.expected_height);
-                           out.prediction = predictor.predict(out.raw.bgr, out.raw.depth, paths.rgb);
-                           return out;
-                         });
+  const size_t workers = options.workers > 0 ? static_cast<size_t>(options.workers) : cores;
+  FramePipeline pipeline(count, workers,
+                         [&](size_t i) { return predict_frame(predictor, data, data_options, i); });
   if (log && pipeline.workers() > 1) *log << "predicting " << pipeline.workers() << " frames at once\n";
   for (size_t i = 0; i < count; ++i) {
     const datasets::FrameRecord& record = data.frame(i);
@@ -234,6 +257,14 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
     detection_accuracy.write_csv(report.eval_dir());
   }
   const nlohmann::json scores = report.finish(extra);
+  const std::filesystem::path gallery_json = report.eval_dir() / "gallery.json";
+  if (options.gallery) {
+    const size_t frames = write_gallery_of(report.image_scores(), report.eval_dir(), predictor, data, data_options,
+                                           workers);
+    if (log) *log << "gallery: " << gallery_json.string() << " (" << frames << " frames)\n";
+  } else if (remove_gallery(report.eval_dir()) && log) {
+    *log << "gallery: off; removed the earlier " << gallery_json.string() << "\n";
+  }
   if (log)
     log_summary(*log, scores, info, count, class_aware ? &detection_accuracy : nullptr, inference_seconds,
                 report.eval_dir());

@@ -3,6 +3,8 @@
 // resolution ground truth (weighted F-measure, and the ranked one for ranked variants), written as DIR/eval/
 // (eval/report.h), with progress on `log`. For a class-aware model (model.detector: classes) also the detection
 // accuracy (eval/detection_accuracy.h): DIR/eval/detection_accuracy.csv and scores.json's "detection_accuracy".
+// Then, unless turned off, the gallery (eval/gallery.h): the best, median and worst frame of each affordance,
+// predicted again, as DIR/eval/gallery.json and DIR/eval/gallery/.
 #pragma once
 
 #include <filesystem>
@@ -21,6 +23,8 @@ struct EvaluationOptions {
   int limit = -1;                 // first N frames only; < 0: the config's eval.limit; 0: all
   int overlays = -1;              // qualitative overlays; < 0: the config's eval.overlays
   bool legacy_umd_averaging = false;
+  // The gallery; off: none, and an earlier one is removed (it would show another evaluation's frames).
+  bool gallery = true;
   std::ostream* log = nullptr;    // progress and the summary; nullptr: quiet
   // Frames predicted at once, each on a thread of its own with one OpenMP thread (the network of one frame gains
   // little from a second thread; two frames at once use both cores); 0: one per core. Scores do not depend on it.

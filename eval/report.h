@@ -14,6 +14,8 @@
 //                           (an empty cell = no score: the affordance is absent from that image)
 //   DIR/eval/scores.md      the same tables for people
 //   DIR/eval/overlays/<image>.png  prediction | ground truth in the paper's colours, for a sample of images
+//   DIR/eval/gallery.json, gallery/  the best, median and worst frame per affordance (eval/gallery.h; written by
+//                           eval/evaluate.h, which predicts those frames again)
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -85,7 +87,7 @@ cv::Mat render_overlay(const cv::Mat& bgr, const cv::Mat& label);
 // Prediction overlay | ground-truth overlay, side by side, each captioned.
 cv::Mat render_comparison(const cv::Mat& bgr, const cv::Mat& pred_label, const cv::Mat& gt_label);
 // Input | prediction overlay | ground-truth overlay, captioned "input", "prediction", "ground truth", each panel
-// shrunk (never enlarged) to at most max_width / 3 pixels wide, for a gallery of frames. bgr: CV_8UC3 of
+// shrunk (never enlarged) to at most max_width / 3 pixels wide, for the gallery (eval/gallery.h). bgr: CV_8UC3 of
 // the label maps' size, or empty (grey); throws std::invalid_argument when the two label maps differ in size.
 cv::Mat render_strip(const cv::Mat& bgr, const cv::Mat& pred_label, const cv::Mat& gt_label, int max_width = 960);
 
