@@ -1,4 +1,4 @@
-// affctx eval --run DIR | --weights W.h5 --config C.yaml [--side test|train] [--limit N]
+// affctx eval --run DIR | --weights W.h5 --config C.yaml [--side test|train] [--limit N] [--no-gallery]
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -16,6 +16,7 @@ struct EvalArgs {
   int overlays = -1;
   int workers = 0;
   bool legacy = false;
+  bool no_gallery = false;
   std::vector<std::string> set;
 };
 
@@ -32,6 +33,7 @@ void run_eval(const EvalArgs& args) {
   options.limit = args.limit;
   options.overlays = args.overlays;
   options.legacy_umd_averaging = args.legacy;
+  options.gallery = !args.no_gallery;
   options.log = &std::cout;
   options.workers = args.workers;
   eval::evaluate(predictor, options);
@@ -46,6 +48,8 @@ Registration eval_command("eval", "Evaluate a trained run: weighted F-measures, 
   sub.add_option("--side", args->side, "test (default) or train side of the split")->check(CLI::IsMember({"test", "train"}));
   sub.add_option("--limit", args->limit, "evaluate only the first N frames (0: all)");
   sub.add_option("--overlays", args->overlays, "number of qualitative overlays to write");
+  sub.add_flag("--no-gallery", args->no_gallery,
+               "write no eval/gallery.json (the best, median and worst frame per affordance) and remove an old one");
   sub.add_option("--out", args->out, "folder for eval/ (default: the run folder)");
   sub.add_option("--set", args->set, "override a config key (repeatable)");
   sub.add_option("--workers", args->workers, "frames predicted at once, a thread each (default 0: one per core)")

@@ -120,4 +120,5 @@ eval:
   side: test
   limit: 0                      # 0: every image
   overlays: 8
+  gallery: true                 # best, median and worst frame per affordance: eval/gallery.json, eval/gallery/
   zoom: 0                       # > 1: a second pass on the window zoomed this much onto the top detection (0: none)

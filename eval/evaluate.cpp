@@ -258,7 +258,7 @@ nlohmann::json evaluate(const train::Predictor& predictor, const EvaluationOptio
   }
   const nlohmann::json scores = report.finish(extra);
   const std::filesystem::path gallery_json = report.eval_dir() / "gallery.json";
-  if (options.gallery) {
+  if (options.gallery && ex.eval.gallery) {
     const size_t frames = write_gallery_of(report.image_scores(), report.eval_dir(), predictor, data, data_options,
                                            workers);
     if (log) *log << "gallery: " << gallery_json.string() << " (" << frames << " frames)\n";

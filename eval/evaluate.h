@@ -23,7 +23,8 @@ struct EvaluationOptions {
   int limit = -1;                 // first N frames only; < 0: the config's eval.limit; 0: all
   int overlays = -1;              // qualitative overlays; < 0: the config's eval.overlays
   bool legacy_umd_averaging = false;
-  // The gallery; off: none, and an earlier one is removed (it would show another evaluation's frames).
+  // The gallery; off here or in the config's eval.gallery: none, and an earlier one is removed (it would show
+  // another evaluation's frames).
   bool gallery = true;
   std::ostream* log = nullptr;    // progress and the summary; nullptr: quiet
   // Frames predicted at once, each on a thread of its own with one OpenMP thread (the network of one frame gains

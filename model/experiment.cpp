@@ -153,6 +153,7 @@ Experiment read_experiment(Config& c, const std::filesystem::path& config_path) 
   e.eval.side = c.get<std::string>("eval.side", "test", {"test", "train"});
   e.eval.limit = c.get<int>("eval.limit", 0, 0, 100000000);
   e.eval.overlays = c.get<int>("eval.overlays", 8, 0, 100000);
+  e.eval.gallery = c.get<bool>("eval.gallery", true);
   e.eval.zoom = static_cast<float>(c.get<double>("eval.zoom", 0.0, 0.0, 8.0));
   c.check_unused();
   e.resolved_yaml = c.resolved_yaml();

@@ -46,6 +46,7 @@ struct EvalSpec {
   std::string side = "test";
   int limit = 0;
   int overlays = 8;
+  bool gallery = true;  // the best, median and worst frame per affordance (eval/gallery.h)
   float zoom = 0;  // > 1: a second pass on the window zoomed this much onto the top detection (model/zoom_pass.h)
 };
 
