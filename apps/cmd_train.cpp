@@ -7,6 +7,7 @@
 #include <cstring>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -33,7 +34,9 @@ std::vector<std::string> mpirun_command(const TrainArgs& args) {
   const char* threads_env = std::getenv("OMP_NUM_THREADS");
   const std::string threads =
       threads_env && *threads_env ? std::string(threads_env) : std::to_string(std::max(1u, cores / args.ranks));
-  std::vector<std::string> cmd{"mpirun", "-np", std::to_string(args.ranks)};
+  // -q: mpirun's own banners ("Primary job terminated normally, but 1 process returned a non-zero exit code", the
+  // MPI_ABORT notice) would repeat an error the ranks have printed; the exit code stays the ranks'.
+  std::vector<std::string> cmd{"mpirun", "-q", "-np", std::to_string(args.ranks)};
   if (::geteuid() == 0) cmd.push_back("--allow-run-as-root");
   if (static_cast<unsigned>(args.ranks) > cores) cmd.push_back("--oversubscribe");
   // One thread per rank: each rank pinned to a core of its own; more threads: let them spread.
@@ -64,16 +67,31 @@ std::vector<std::string> mpirun_command(const TrainArgs& args) {
                            "scripts/install_deps.sh), or start it yourself: mpirun -np N affctx train ...");
 }
 
+// The config with --set and --out, read as every rank reads it (the launcher reads it first, to report a bad key
+// once, before any rank starts).
+train::Experiment load_training(const TrainArgs& args) {
+  std::vector<std::string> overrides = args.set;
+  if (!args.out.empty()) overrides.push_back("output_dir=" + args.out);
+  return train::load_experiment(args.config, overrides);
+}
+
+// One write, so that ranks failing at once print whole lines, not interleaved pieces.
+void print_whole_line(const std::string& line) {
+  std::cerr.write(line.data(), static_cast<std::streamsize>(line.size())).flush();
+}
+
 void train_here(const TrainArgs& args) {
   train::DistributedSession session;
   const train::Communicator& world = train::Communicator::world();
-  if (args.ranks > 1 && args.ranks != world.size())
-    throw std::runtime_error("train --ranks " + std::to_string(args.ranks) + ": this job has " +
-                             std::to_string(world.size()) + " ranks (leave --ranks out under mpirun)");
   try {
-    std::vector<std::string> overrides = args.set;
-    if (!args.out.empty()) overrides.push_back("output_dir=" + args.out);
-    const train::Experiment experiment = train::load_experiment(args.config, overrides);
+    std::optional<train::Experiment> loaded;
+    train::run_agreed(world, [&] {
+      if (args.ranks > 1 && args.ranks != world.size())
+        throw std::runtime_error("train --ranks " + std::to_string(args.ranks) + ": this job has " +
+                                 std::to_string(world.size()) + " ranks (leave --ranks out under mpirun)");
+      loaded = load_training(args);
+    });
+    const train::Experiment& experiment = *loaded;
     if (world.is_root())
       std::cout << "affctx train: " << experiment.name << " -> " << experiment.output_dir.string()
                 << (world.size() > 1 ? " on " + std::to_string(world.size()) + " ranks" : std::string()) << "\n";
@@ -89,15 +107,16 @@ void train_here(const TrainArgs& args) {
       std::cout << "\nrank 0: forward and backward " << r.compute_seconds << " s, waiting for the slowest rank "
                 << r.wait_seconds << " s, gradient allreduce " << r.allreduce_seconds << " s";
     std::cout << "\nloss curve: " << (experiment.output_dir / "loss.png").string() << "\n";
-  } catch (const train::RanksAgreedError&) {
-    throw;  // every rank stops with it; MPI ends normally
+  } catch (const train::RanksAgreedError& e) {
+    if (world.size() == 1) throw;
+    // Every rank stops with it and leaves MPI normally (the session's MPI_Finalize); it is printed once per cause.
+    if (e.reported_here()) print_whole_line("affctx: " + std::string(e.what()) + "\n");
+    throw CLI::RuntimeError(1);  // printed already: main exits 1 without a word more
   } catch (const std::exception& e) {
     if (world.size() == 1) throw;
     // Only this rank saw it: the others wait in a collective, so the whole job is ended from here.
-    // One write, so that ranks failing at once (a bad dataset path) print whole lines, not interleaved pieces.
-    const std::string line = "affctx: error on rank " + std::to_string(world.rank()) + " of " +
-                             std::to_string(world.size()) + ": " + e.what() + "; stopping every rank\n";
-    std::cerr.write(line.data(), static_cast<std::streamsize>(line.size())).flush();
+    print_whole_line("affctx: error on rank " + std::to_string(world.rank()) + " of " +
+                     std::to_string(world.size()) + ": " + e.what() + "; stopping every rank\n");
     world.abort(1);
   }
 }
@@ -116,7 +135,10 @@ Registration train_command("train", "Train an AffContext variant from a YAML con
                  "says otherwise); the effective batch is N x solver.ims_per_batch (docs/design/training.md)")
       ->check(CLI::Range(1, 4096));
   sub.callback([args] {
-    if (args->ranks > 1 && !train::launched_by_mpi()) exec_mpirun(*args);
+    if (args->ranks > 1 && !train::launched_by_mpi()) {
+      load_training(*args);  // a config error is printed here, once, with no rank started
+      exec_mpirun(*args);
+    }
     train_here(*args);
   });
 });

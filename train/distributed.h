@@ -19,11 +19,22 @@
 
 namespace affctx::train {
 
-// An error that every rank of the job raised together (the ranks agreed on it): each may end normally. Any other
-// exception on one rank of several leaves the others waiting in a collective: that rank must abort the job.
+// An error that every rank of the job raised together (the ranks agreed on it): each may end normally, and it is
+// printed once: by rank 0 when every rank saw it, else by the rank that saw it (reported_here()). what() is
+// "error on rank 1 of 2: <message>" or "error on every rank (2 ranks): <message>"; on one process, the message.
+// Any other exception on one rank of several leaves the others waiting in a collective: that rank must abort the
+// job (Communicator::abort).
 class RanksAgreedError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  static constexpr int kEveryRank = -1;
+  // `rank`: the rank whose error it is, or kEveryRank; `ranks`: the job's size.
+  RanksAgreedError(const std::string& message, int rank, int ranks, bool reported_here);
+  const std::string& message() const { return message_; }
+  bool reported_here() const { return reported_here_; }
+
+ private:
+  std::string message_;
+  bool reported_here_;
 };
 
 // True when this process was started by mpirun (or another MPI launcher) as one of several ranks.
@@ -75,6 +86,30 @@ class Communicator {
   std::shared_ptr<const Handle> handle_;  // null: the world of one
   int rank_ = 0, size_ = 1;
 };
+
+// The ranks' agreement on a phase that each does on its own (the setup before the first iteration: the config, the
+// dataset, the model, the checkpoint): every rank calls it with its error (empty: none). It returns when no rank
+// failed; otherwise every rank throws RanksAgreedError, of every rank when each failed with the same message (one
+// allreduce of the failed flags and of a digest of the messages), else of each failing rank with its own.
+void agree_on_error(const Communicator& comm, const std::string& error);
+
+// Runs `work`, this rank's own part of a phase (no collective inside it: a rank that throws skips the rest), and
+// agrees on how it went on every rank (agree_on_error). On one process an exception propagates as it was thrown.
+template <typename Work>
+void run_agreed(const Communicator& comm, Work&& work) {
+  if (comm.size() == 1) {
+    work();
+    return;
+  }
+  std::string error;
+  try {
+    work();
+  } catch (const std::exception& e) {
+    error = e.what();
+    if (error.empty()) error = "an error without a message";
+  }
+  agree_on_error(comm, error);
+}
 
 // Gradient averaging over ranks, PyTorch DDP's way: the gradients of the trainable parameters packed into buckets
 // of at most `bucket_bytes` in reverse parameter order (the order backward finishes them), each bucket one

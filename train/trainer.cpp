@@ -107,6 +107,9 @@ struct Trainer::State {
   std::string forward_backward(Batch& fetched, int64_t iteration, std::vector<double>& sums);
   std::vector<int64_t> agree(const std::string& failure, bool short_batch,
                              std::chrono::steady_clock::time_point step_start);
+  // start()'s parts, each this rank's own work: a resume from `ck`, or the pretrained weights of a fresh start.
+  void load_checkpoint(const Checkpoint& ck);
+  void import_pretrained_weights();
   void log_iteration(const std::vector<double>& sums, double lr, double grad_norm,
                      std::chrono::steady_clock::time_point step_start);
   // Every rank must hold the same parameters (after the broadcast, a resume, and at each checkpoint).
@@ -115,7 +118,8 @@ struct Trainer::State {
     const auto [lowest, highest] = comm.min_max(static_cast<int64_t>(parameter_digest(params)));
     if (lowest != highest)
       throw RanksAgreedError("train: the parameters differ between the ranks " + when +
-                               " (the replicas must stay bit-identical)" + where_checkpoints());
+                                 " (the replicas must stay bit-identical)" + where_checkpoints(),
+                             RanksAgreedError::kEveryRank, comm.size(), comm.is_root());
   }
 
   const Experiment& ex;
@@ -147,6 +151,16 @@ struct Trainer::State {
 };
 
 Trainer::Trainer(const Experiment& ex, const TrainOptions& options) {
+  // Each rank sets up on its own (no collective before start()): an error on any rank (no dataset, a bad model
+  // key, an output folder that cannot be made) is agreed on, so that every rank leaves here together.
+  const Communicator& comm = options.comm ? *options.comm : Communicator::world();
+  run_agreed(comm, [&] { set_up(ex, options); });
+  // The sample cache filled (by one process; the other ranks wait) before the first iteration, not inside it, and
+  // only once every rank has set up: no rank spends minutes filling it for a job that another rank's error ended.
+  run_agreed(comm, [&] { s_->data.open_cache(); });
+}
+
+void Trainer::set_up(const Experiment& ex, const TrainOptions& options) {
   const Communicator& comm = options.comm ? *options.comm : Communicator::world();
   if (comm.is_root()) {
     std::filesystem::create_directories(ex.output_dir);
@@ -160,8 +174,6 @@ Trainer::Trainer(const Experiment& ex, const TrainOptions& options) {
   if (ex.model.class_aware() && (split == "category" || split == "novel"))
     s.log << "warning: model.detector: classes on the " << split << " split: the test side's categories are never "
           << "trained, so its detections cannot have the right class (AffNet's configs use data.split: instance)\n";
-  // The sample cache filled (by one process; the other ranks wait) before the first iteration, not inside it.
-  s.data.open_cache();
   s.ims = ex.solver.ims_per_batch;
   s.batch = s.ims * comm.size();
   s.per_epoch_images = static_cast<int64_t>(datasets::epoch_order(s.data, nullptr).size());
@@ -202,77 +214,90 @@ Trainer::Trainer(const Experiment& ex, const TrainOptions& options) {
 
 Trainer::~Trainer() = default;
 
+// This rank's parameters, optimiser state (and weight average) from the checkpoint, and its position.
+void Trainer::State::load_checkpoint(const Checkpoint& ck) {
+  copy_into_parameters(ck.tensors, params, ck.path.string());
+  NamedTensors optimizer = ck.optimizer;
+  const NamedTensors averaged = WeightAverage::take_from(&optimizer);
+  sgd.load_state(optimizer);
+  if (ex.solver.ema_decay > 0) {
+    average.emplace(params, ex.solver.ema_decay);
+    average->load(averaged, ck.path.string());
+  }
+  iteration = ck.iteration;
+  // Checkpoints from before the position was kept were all of one image per iteration.
+  const auto kept_position = ck.metadata.find("position");
+  position = kept_position != ck.metadata.end() ? std::stoll(kept_position->second) : ck.iteration;
+  const auto kept_batch = ck.metadata.find("effective_batch");
+  const int64_t old_batch = kept_batch != ck.metadata.end() ? std::stoll(kept_batch->second) : 1;
+  log << "resuming from " << ck.path.string() << " (iteration " << iteration << ", image " << position
+      << " of the schedule)";
+  if (old_batch != batch)
+    log << "; its effective batch was " << old_batch << ", now " << batch << ": the rest of the epoch is "
+        << "re-sharded over " << comm.size() << " rank(s)";
+  log << "\n";
+}
+
+// ImageNet weights go in when a training starts, never at a resume (the checkpoint holds what they became).
+void Trainer::State::import_pretrained_weights() {
+  std::set<std::string> from_pretrained;
+  if (!ex.pretrained.empty()) {
+    const ImportReport report = import_pretrained(ex.pretrained, ex.model, params);
+    if (comm.is_root()) write_file_atomically(ex.output_dir / "import_report.txt", report.text());
+    log << report.summary() << " (report: " << (ex.output_dir / "import_report.txt").string() << ")\n";
+    const std::vector<std::string> filled = report.filled_names();
+    from_pretrained.insert(filled.begin(), filled.end());
+  }
+  std::vector<std::string> random_frozen;
+  for (const std::string& name : frozen_parameters(ex.solver, params))
+    if (!from_pretrained.count(name)) random_frozen.push_back(name);
+  if (!random_frozen.empty()) {
+    log << "warning: " << random_frozen.size() << " frozen parameters (lr_mult 0) were not loaded from "
+        << "pretrained weights and stay at their random initialisation for the whole run (frozen random filters):";
+    for (const std::string& name : random_frozen) log << " " << name;
+    log << (ex.pretrained.empty() ? std::string("; set model.pretrained (docs/design/pretrained.md) or "
+                                                "lr_mult 1 for them\n")
+                                  : "; " + ex.pretrained.string() + " has no tensor for them\n");
+  }
+}
+
+// Each rank's own work between the collectives runs agreed (run_agreed): an unreadable checkpoint, a refused
+// pretrained file or a loss log that cannot be opened, on any rank, stops every rank there, together.
 void Trainer::start() {
   State& s = *s_;
   const Experiment& ex = s.ex;
   std::optional<Checkpoint> resume_from;
-  if (s.options.resume) {
+  run_agreed(s.comm, [&] {
+    if (!s.options.resume) return;
     resume_from = s.checkpoints.load_latest(&s.log);
     if (!resume_from) s.log << "no checkpoint in " << s.checkpoints.folder().string() << ": starting from scratch\n";
-  }
+  });
   // Every rank must resume from the same checkpoint, or all start afresh.
   const auto [lowest, highest] = s.comm.min_max(resume_from ? resume_from->iteration : -1);
   if (lowest != highest)
     throw RanksAgreedError("train: the ranks found different checkpoints in " + s.checkpoints.folder().string() +
-                           " (iterations " + std::to_string(lowest) + " and " + std::to_string(highest) +
-                           "): every rank must see the same output folder (a shared filesystem)");
+                               " (iterations " + std::to_string(lowest) + " and " + std::to_string(highest) +
+                               "): every rank must see the same output folder (a shared filesystem)",
+                           RanksAgreedError::kEveryRank, s.comm.size(), s.comm.is_root());
   if (resume_from) {
-    const Checkpoint& ck = *resume_from;
-    copy_into_parameters(ck.tensors, s.params, ck.path.string());
-    NamedTensors optimizer = ck.optimizer;
-    const NamedTensors averaged = WeightAverage::take_from(&optimizer);
-    s.sgd.load_state(optimizer);
-    if (ex.solver.ema_decay > 0) {
-      s.average.emplace(s.params, ex.solver.ema_decay);
-      s.average->load(averaged, ck.path.string());
-    }
-    s.iteration = ck.iteration;
-    // Checkpoints from before the position was kept were all of one image per iteration.
-    const auto position = ck.metadata.find("position");
-    s.position = position != ck.metadata.end() ? std::stoll(position->second) : ck.iteration;
-    const auto batch = ck.metadata.find("effective_batch");
-    const int64_t old_batch = batch != ck.metadata.end() ? std::stoll(batch->second) : 1;
-    s.log << "resuming from " << ck.path.string() << " (iteration " << s.iteration << ", image " << s.position
-          << " of the schedule)";
-    if (old_batch != s.batch)
-      s.log << "; its effective batch was " << old_batch << ", now " << s.batch << ": the rest of the epoch is "
-            << "re-sharded over " << s.comm.size() << " rank(s)";
-    s.log << "\n";
+    run_agreed(s.comm, [&] { s.load_checkpoint(*resume_from); });
     s.check_replicas("after the resume");
   } else {
-    // ImageNet weights go in when a training starts, never at a resume (the checkpoint holds what they became).
-    std::set<std::string> from_pretrained;
-    if (!ex.pretrained.empty()) {
-      const ImportReport report = import_pretrained(ex.pretrained, ex.model, s.params);
-      if (s.comm.is_root()) write_file_atomically(ex.output_dir / "import_report.txt", report.text());
-      s.log << report.summary() << " (report: " << (ex.output_dir / "import_report.txt").string() << ")\n";
-      const std::vector<std::string> filled = report.filled_names();
-      from_pretrained.insert(filled.begin(), filled.end());
-    }
-    std::vector<std::string> random_frozen;
-    for (const std::string& name : frozen_parameters(ex.solver, s.params))
-      if (!from_pretrained.count(name)) random_frozen.push_back(name);
-    if (!random_frozen.empty()) {
-      s.log << "warning: " << random_frozen.size() << " frozen parameters (lr_mult 0) were not loaded from "
-            << "pretrained weights and stay at their random initialisation for the whole run (frozen random filters):";
-      for (const std::string& name : random_frozen) s.log << " " << name;
-      s.log << (ex.pretrained.empty() ? std::string("; set model.pretrained (docs/design/pretrained.md) or "
-                                                    "lr_mult 1 for them\n")
-                                      : "; " + ex.pretrained.string() + " has no tensor for them\n");
-    }
+    run_agreed(s.comm, [&] { s.import_pretrained_weights(); });
     // Rank 0's initial weights on every rank (they are equal already, from the shared seed; this makes it so).
     broadcast_parameters(s.comm, s.params);
     // The weight average starts from the weights the run starts from (imported ones included).
     if (ex.solver.ema_decay > 0) s.average.emplace(s.params, ex.solver.ema_decay);
   }
-  if (s.comm.is_root()) {
+  run_agreed(s.comm, [&] {
+    if (!s.comm.is_root()) return;
     // The log's columns: the model's loss terms, the total, and the global gradient norm before clipping (the first
     // thing to look at when a run diverges).
     std::vector<std::string> columns = s.terms;
     columns.push_back("grad_norm");
     s.loss_log.emplace(ex.output_dir / "loss.csv", columns,
                        s.options.resume ? std::optional<int64_t>(s.iteration) : std::nullopt);
-  }
+  });
   ProgressOptions progress;
   progress.total_iterations = total();
   progress.iterations_per_epoch = per_epoch();
@@ -371,9 +396,7 @@ bool Trainer::step(Batch batch) {
     s.sgd.zero_grad();
     const int failed = static_cast<int>(agreement[0] - 1);
     const std::string message = comm.broadcast(failure, failed);
-    throw RanksAgreedError(comm.size() > 1 ? "rank " + std::to_string(failed) + " of " +
-                                                   std::to_string(comm.size()) + ": " + message
-                                             : message);
+    throw RanksAgreedError(message, failed, comm.size(), comm.rank() == failed);
   }
   if (agreement[1] != 0) {  // some rank's share of the epoch ran out: the next epoch starts
     s.sgd.zero_grad();
@@ -392,7 +415,8 @@ bool Trainer::step(Batch batch) {
     step_stats = s.sgd.step(static_cast<float>(lr));
   } catch (const std::runtime_error& e) {
     // The averaged gradients are the same on every rank, so every rank refuses the step alike.
-    throw RanksAgreedError("train: iteration " + iteration_text(iteration) + ": " + e.what() + s.where_checkpoints());
+    throw RanksAgreedError("train: iteration " + iteration_text(iteration) + ": " + e.what() + s.where_checkpoints(),
+                           RanksAgreedError::kEveryRank, comm.size(), comm.is_root());
   }
   s.sgd.zero_grad();
   if (s.average) s.average->update(iteration);

@@ -62,6 +62,7 @@ struct TrainResult {
 //   Trainer t(ex, options)   the data, the model, the parameter rules, the optimiser, the schedule
 //   t.start()                resume from the newest checkpoint (options.resume), or import pretrained weights;
 //                            rank 0's parameters to every rank; then (rank 0) the loss log and the progress
+//                            (an error of these two on any rank is agreed on: every rank throws a RanksAgreedError)
 //   t.step(batch)            one iteration: forward and backward of this rank's images, the ranks' agreement (errors,
 //                            NaN, short batches, stop requests), the gradient average, SGD step, log row, progress
 //   t.checkpoint()           (rank 0) parameters, optimiser (and weight average) state, the position, atomically;
@@ -108,6 +109,7 @@ class Trainer {
 
  private:
   struct State;
+  void set_up(const Experiment& experiment, const TrainOptions& options);  // the constructor's work, on each rank
   std::unique_ptr<State> s_;
 };
 

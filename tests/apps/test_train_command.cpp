@@ -26,6 +26,20 @@ using testing::Outcome;
 using testing::quoted;
 using testing::run_affctx;
 
+size_t occurrences(const std::string& text, const std::string& part) {
+  size_t n = 0;
+  for (size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + part.size())) ++n;
+  return n;
+}
+
+// What Open MPI prints when it ends a job itself: none of it belongs after an error affctx has explained.
+void expect_no_mpi_banners(const Outcome& outcome) {
+  EXPECT_FALSE(contains(outcome.output, "MPI_ABORT")) << outcome.output;
+  EXPECT_FALSE(contains(outcome.output, "Primary job")) << outcome.output;
+  EXPECT_FALSE(contains(outcome.output, "ORTE_ERROR_LOG")) << outcome.output;
+  EXPECT_FALSE(contains(outcome.output, "help message")) << outcome.output;
+}
+
 // The tiny overrides minus the keys a test passes on the command line itself.
 std::string set_arguments(const std::vector<std::string>& overrides, const std::vector<std::string>& except) {
   std::string out;
@@ -46,7 +60,7 @@ TEST(TrainCommand, RanksStartsMpirunAndTheRunResumesOnOneProcess) {
                            " --set solver.iterations=12";
   const Outcome two = run_affctx(base + " --ranks 2 --stop-after 4");
   ASSERT_EQ(two.exit_code, 0) << two.output;
-  EXPECT_TRUE(contains(two.output, "starting 2 ranks: mpirun -np 2")) << two.output;
+  EXPECT_TRUE(contains(two.output, "starting 2 ranks: mpirun -q -np 2")) << two.output;
   EXPECT_TRUE(contains(two.output, "on 2 ranks")) << two.output;
   // The CPU configs keep the rate at a larger batch (lr_scaling none); linear would double it.
   EXPECT_TRUE(contains(two.output, "effective batch 2; learning rate 0.01")) << two.output;
@@ -71,23 +85,80 @@ TEST(TrainCommand, RanksStartsMpirunAndTheRunResumesOnOneProcess) {
   EXPECT_TRUE(fs::exists(run / "weights.h5"));
 }
 
-// An error that only rank 0 sees outside an iteration (it alone creates the output folder; here a file is in the
-// way) ends the whole job through MPI_Abort with the error printed, instead of rank 1 waiting in a collective.
-TEST(TrainCommand, AnErrorOnOneRankOutsideAnIterationEndsEveryRank) {
+// A wrong key under --ranks: the launcher reads the config as the ranks would, so the error is printed once and no
+// rank (no MPI) starts.
+TEST(TrainCommand, AConfigErrorUnderRanksIsPrintedOnceBeforeAnyRankStarts) {
+  TempDir dir;
+  const std::string sets = set_arguments(tiny_overrides(dir / "ignored", 3), {"output_dir"});
+  const Outcome two = run_affctx("train --config " + quoted(tiny_config_path()) + " --out " +
+                                 quoted((dir / "run").string()) + sets + " --set solver.bogus=1 --ranks 2");
+  EXPECT_EQ(two.exit_code, 1) << two.output;
+  EXPECT_EQ(occurrences(two.output, "never read"), 1u) << two.output;
+  EXPECT_TRUE(contains(two.output, "affctx: error: 1 config key(s) were never read")) << two.output;
+  EXPECT_TRUE(contains(two.output, "--set solver.bogus=1: solver.bogus")) << two.output;
+  EXPECT_FALSE(contains(two.output, "starting 2 ranks")) << two.output;
+  expect_no_mpi_banners(two);
+  EXPECT_FALSE(fs::exists(dir / "run"));
+}
+
+// An error every rank meets in its setup (a data.root that does not exist: the config reads, the dataset does
+// not open): the ranks agree on it, rank 0 prints it once, and every rank leaves MPI normally with exit code 1.
+TEST(TrainCommand, ASetupErrorOfEveryRankIsPrintedOnce) {
+  TempDir dir;
+  const fs::path missing = dir / "no_dataset_here";
+  const std::string sets = set_arguments(tiny_overrides(dir / "ignored", 3), {"output_dir", "data.root"});
+  const Outcome two = run_affctx("train --config " + quoted(tiny_config_path()) + " --out " +
+                                 quoted((dir / "run").string()) + sets + " --set data.root=" +
+                                 quoted(missing.string()) + " --ranks 2");
+  EXPECT_EQ(two.exit_code, 1) << two.output;
+  EXPECT_TRUE(contains(two.output, "starting 2 ranks")) << two.output;  // the launcher's check passed it
+  EXPECT_EQ(occurrences(two.output, "affctx: error on every rank (2 ranks): '" + missing.string() + "'"), 1u)
+      << two.output;
+  EXPECT_EQ(occurrences(two.output, "is not a UMD part-affordance dataset"), 1u) << two.output;
+  EXPECT_EQ(occurrences(two.output, "affctx: error"), 1u) << two.output;
+  expect_no_mpi_banners(two);
+}
+
+// An error that only rank 0 meets in the setup (it alone creates the output folder; here a file is in the way):
+// rank 1 learns of it at the setup's agreement instead of waiting in a collective, rank 0 prints it, and the job
+// ends without MPI_Abort.
+TEST(TrainCommand, ASetupErrorOfOneRankIsPrintedByThatRankAndEveryRankEnds) {
   TempDir dir;
   const fs::path in_the_way = dir / "run";
   { std::ofstream(in_the_way) << "not a folder\n"; }
   const std::string sets = set_arguments(tiny_overrides(dir / "ignored", 3), {"output_dir"});
   const Outcome two = run_affctx("train --config " + quoted(tiny_config_path()) + " --out " +
                                  quoted(in_the_way.string()) + sets + " --ranks 2");
-  EXPECT_NE(two.exit_code, 0) << two.output;
-  EXPECT_TRUE(contains(two.output, "error on rank 0 of 2")) << two.output;
+  EXPECT_EQ(two.exit_code, 1) << two.output;
+  EXPECT_EQ(occurrences(two.output, "affctx: error on rank 0 of 2: "), 1u) << two.output;
+  EXPECT_EQ(occurrences(two.output, "affctx: error"), 1u) << two.output;
   EXPECT_TRUE(contains(two.output, in_the_way.string())) << two.output;
-  EXPECT_TRUE(contains(two.output, "stopping every rank")) << two.output;
+  expect_no_mpi_banners(two);
   std::ifstream kept(in_the_way);
   std::string line;
   std::getline(kept, line);
   EXPECT_EQ(line, "not a folder");
+}
+
+// An error that only rank 0 meets in the middle of the training (its checkpoint cannot be written: a folder is
+// where the file goes) while rank 1 waits in the next step's collective: the job is ended with MPI_Abort, the
+// error printed once, and mpirun -q adds no banner of its own.
+TEST(TrainCommand, AnErrorOnOneRankInTheMiddleOfTrainingEndsEveryRankPrintedOnce) {
+  TempDir dir;
+  const fs::path run = dir / "run";
+  const fs::path blocked = run / "checkpoints" / "ckpt_00000002.h5";
+  fs::create_directories(blocked / "in_the_way");
+  const std::string sets =
+      set_arguments(tiny_overrides(dir / "ignored", 3), {"output_dir", "solver.iterations", "checkpoint.interval"});
+  const Outcome two = run_affctx("train --config " + quoted(tiny_config_path()) + " --out " + quoted(run.string()) +
+                                 sets + " --set solver.iterations=12 --set checkpoint.interval=2 --ranks 2");
+  EXPECT_NE(two.exit_code, 0) << two.output;
+  EXPECT_EQ(occurrences(two.output, "affctx: error on rank 0 of 2: "), 1u) << two.output;
+  EXPECT_EQ(occurrences(two.output, "affctx: error"), 1u) << two.output;
+  EXPECT_TRUE(contains(two.output, "ckpt_00000002.h5")) << two.output;
+  EXPECT_TRUE(contains(two.output, "stopping every rank")) << two.output;
+  expect_no_mpi_banners(two);
+  EXPECT_FALSE(fs::exists(run / "weights.h5"));
 }
 
 TEST(TrainCommand, OutAndSetOverridesReachTheRunFolderAndResumeContinues) {

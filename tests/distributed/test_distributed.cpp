@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "synth/synth.h"
@@ -202,6 +203,45 @@ TEST(DataParallel, AnEpochShorterThanTheBatchIsAClearError) {
   } catch (const std::runtime_error& e) {
     EXPECT_TRUE(contains(e.what(), "fewer than the effective batch")) << e.what();
   }
+}
+
+// The setup's agreement: the same error on every rank is reported once (by rank 0), differing ones by each rank
+// that saw one, and every rank throws, so that none is left waiting in a collective.
+TEST(Agreement, AnErrorOnAnyRankStopsEveryRankAndIsReportedOncePerCause) {
+  REQUIRE_TWO_RANKS();
+  const auto outcome = [](const std::string& error) -> std::optional<RanksAgreedError> {
+    try {
+      agree_on_error(world(), error);
+    } catch (const RanksAgreedError& e) {
+      return e;
+    }
+    return std::nullopt;
+  };
+  EXPECT_FALSE(outcome("").has_value());
+
+  const std::optional<RanksAgreedError> same = outcome("no dataset");
+  ASSERT_TRUE(same.has_value());
+  EXPECT_STREQ(same->what(), "error on every rank (2 ranks): no dataset");
+  EXPECT_EQ(same->reported_here(), world().is_root());
+
+  const std::optional<RanksAgreedError> one = outcome(world().rank() == 1 ? "only here" : "");
+  ASSERT_TRUE(one.has_value());
+  EXPECT_EQ(one->reported_here(), world().rank() == 1);
+  if (world().rank() == 1) {
+    EXPECT_STREQ(one->what(), "error on rank 1 of 2: only here");
+  }
+
+  const std::optional<RanksAgreedError> each = outcome("mine is " + std::to_string(world().rank()));
+  ASSERT_TRUE(each.has_value());
+  EXPECT_TRUE(each->reported_here());
+  EXPECT_EQ(std::string(each->what()), "error on rank " + std::to_string(world().rank()) + " of 2: mine is " +
+                                           std::to_string(world().rank()));
+}
+
+TEST(Agreement, OnOneProcessTheErrorPropagatesAsItWasThrown) {
+  EXPECT_THROW(run_agreed(Communicator::self(), [] { throw std::invalid_argument("as it was"); }),
+               std::invalid_argument);
+  EXPECT_NO_THROW(run_agreed(Communicator::self(), [] {}));
 }
 
 TEST(GradientAverager, BucketsInReverseOrderAndLeavesGradientsAloneOnOneRank) {
