@@ -84,7 +84,7 @@ protobuf_generate(TARGET affctx_model PROTOS ${CMAKE_SOURCE_DIR}/model/proto/caf
                   IMPORT_DIRS ${CMAKE_SOURCE_DIR} PROTOC_OUT_DIR ${CMAKE_BINARY_DIR})
 target_include_directories(affctx_model PUBLIC ${CMAKE_BINARY_DIR})
 affctx_library(affctx_train train affctx_model affctx_layers affctx_datasets affctx_autograd affctx_core ${OpenCV_LIBS}
-               MPI::MPI_C)
+               MPI::MPI_C nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX Threads::Threads)
 affctx_library(affctx_eval eval affctx_model affctx_layers affctx_datasets affctx_core ${OpenCV_LIBS}
                nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX Threads::Threads)
 affctx_library(affctx_robot robot affctx_model affctx_datasets affctx_core Eigen3::Eigen Ceres::ceres ${OpenCV_LIBS}

@@ -98,6 +98,7 @@ void train_here(const TrainArgs& args) {
     train::TrainOptions options;
     options.resume = args.resume;
     options.stop_after = args.stop_after;
+    options.program_version = AFFCTX_VERSION;
     const train::TrainResult r = train::run_training(experiment, options);
     if (!world.is_root()) return;
     std::cout << "iterations " << r.iterations << "/" << r.total_iterations << " in " << r.seconds << " s ("

@@ -1,5 +1,7 @@
 #include "train/trainer.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,6 +19,7 @@
 #include "train/loss_plot.h"
 #include "train/lr_schedule.h"
 #include "train/memory.h"
+#include "train/run_record.h"
 #include "model/pretrained.h"
 #include "core/progress.h"
 #include "train/signals.h"
@@ -107,6 +110,8 @@ struct Trainer::State {
   std::string forward_backward(Batch& fetched, int64_t iteration, std::vector<double>& sums);
   std::vector<int64_t> agree(const std::string& failure, bool short_batch,
                              std::chrono::steady_clock::time_point step_start);
+  // What run.json says of the run now: `status`, and this invocation's numbers so far (`result`).
+  RunFacts run_facts(const std::string& status, const TrainResult& result) const;
   // start()'s parts, each this rank's own work: a resume from `ck`, or the pretrained weights of a fresh start.
   void load_checkpoint(const Checkpoint& ck);
   void import_pretrained_weights();
@@ -139,6 +144,7 @@ struct Trainer::State {
   std::optional<WeightAverage> average;
   std::vector<std::string> terms;  // the model's loss terms, then "total"
   std::optional<LossLog> loss_log;
+  std::optional<RunRecord> record;  // rank 0's RUN/run.json
   std::optional<Progress> progress;
   int64_t ims = 1, batch = 1;      // images per rank and over all ranks, per iteration
   double lr_scale = 1;
@@ -238,6 +244,24 @@ void Trainer::State::load_checkpoint(const Checkpoint& ck) {
   log << "\n";
 }
 
+RunFacts Trainer::State::run_facts(const std::string& status, const TrainResult& result) const {
+  RunFacts facts;
+  facts.name = ex.name;
+  // Absolute: a report made later, from another folder, still finds it.
+  if (!ex.config_path.empty()) facts.config = std::filesystem::absolute(ex.config_path).lexically_normal();
+  facts.status = status;
+  facts.iterations = result.iterations;
+  facts.total_iterations = result.total_iterations;
+  facts.ranks = comm.size();
+  facts.threads_per_rank = omp_get_max_threads();
+  facts.effective_batch = batch;
+  facts.seconds = result.seconds;
+  facts.images_per_second = result.images_per_second;
+  facts.peak_rss_bytes = result.peak_rss_bytes;
+  facts.affctx_version = options.program_version;
+  return facts;
+}
+
 // ImageNet weights go in when a training starts, never at a resume (the checkpoint holds what they became).
 void Trainer::State::import_pretrained_weights() {
   std::set<std::string> from_pretrained;
@@ -297,6 +321,12 @@ void Trainer::start() {
     columns.push_back("grad_norm");
     s.loss_log.emplace(ex.output_dir / "loss.csv", columns,
                        s.options.resume ? std::optional<int64_t>(s.iteration) : std::nullopt);
+    s.record.emplace(ex.output_dir, resume_from.has_value());
+    TrainResult so_far;
+    so_far.iterations = s.iteration;
+    so_far.total_iterations = total();
+    so_far.peak_rss_bytes = memory_usage().peak_rss_bytes;
+    s.record->write(s.run_facts("running", so_far));
   });
   ProgressOptions progress;
   progress.total_iterations = total();
@@ -481,6 +511,8 @@ TrainResult Trainer::finish() {
     save_weights(result.weights, weights);
     s.log << "final weights" << (s.average ? " (weight average)" : "") << ": " << result.weights.string() << "\n";
   }
+  // After the weights: a run that says "finished" has them on disk.
+  if (s.record) s.record->write(s.run_facts(result.finished ? "finished" : "stopped", result));
   // Every rank returns once rank 0's last checkpoint and the weights are on disk, so that what any rank does next
   // (a resume in this process, a look at the folder) finds them. A checkpoint inside the run needs no barrier of
   // its own: no rank gets past the next step's agreement before rank 0 has written it.

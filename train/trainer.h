@@ -39,6 +39,8 @@ struct TrainOptions {
   // parameters with their gradients averaged over the ranks, before the SGD step.
   std::function<void(int64_t iteration, std::vector<datasets::UmdSample>& images)> before_step;
   std::function<void(int64_t iteration, const std::vector<NamedParameter>& params)> after_gradients;
+  // The program's version, written into RUN/run.json as "affctx_version" (empty: left out).
+  std::string program_version;
 };
 
 struct TrainResult {
