@@ -50,7 +50,7 @@ affctx::apps::Registration reg(
           UmdDataset dataset(options);
           root = dataset.root();
           if (side == Side::kTrain) incomplete = dataset.bad_frames();
-          sides.push_back(compute_side_stats(dataset));
+          sides.push_back(compute_side_stats(dataset, &std::cout));
         }
         std::cout << "dataset " << root << ", split '" << args->split << "'\n" << format_stats(sides);
         if (!incomplete.empty()) std::cout << incomplete.size() << " frame(s) with missing files skipped:\n";

@@ -73,6 +73,7 @@ affctx::apps::Registration reg(
         if (args->plain) scene.textures = scene.random_lighting = false;
         if (args->exact_depth) scene.depth_noise = false;
         args->options.scene_json = !args->no_json;
+        args->options.log = &std::cout;
         const auto report = affctx::datasets::synthesize_dataset(args->options);
         std::cout << "wrote " << report.frames << " frames of " << report.tools << " tools (" << w << "x" << h << ", "
                   << args->style << ") to " << args->options.out << " in " << report.seconds << " s\n";

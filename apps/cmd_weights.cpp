@@ -2,6 +2,8 @@
 // ImageNet VGG-16 weights (model/pretrained.h) for the network of a config, written as an affctx weights file that
 // holds the imported tensors under our names (only those: the rest of the network keeps its initialisation when
 // model.pretrained: W.h5 loads it). Prints the import report and writes it beside W.h5 (W.import.txt).
+#include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <set>
@@ -37,11 +39,20 @@ Registration import_command("weights import",
   sub.add_option("--set", args->set, "override a config key (repeatable)");
   sub.callback([args] {
     const train::Experiment ex = train::load_experiment(args->config, args->set);
+    // Each step is seconds at VGG-16's size (the network's initialisation, a 528 MB .caffemodel): say which one runs.
+    const auto step = [](const std::string& what) { std::cout << "weights import: " << what << std::endl; };
+    step("building the network of " + args->config);
     Rng init_rng(ex.seed);
     const AffContext model(ex.model, init_rng);
     const std::vector<NamedParameter> params = model.named_parameters();
-    const train::ImportReport report =
-        train::import_pretrained(args->from, ex.model, params, train::parse_pretrained_format(args->format));
+    const train::PretrainedFormat format = train::parse_pretrained_format(args->format);
+    char size[32];
+    std::snprintf(size, sizeof(size), "%.1f MiB",
+                  static_cast<double>(std::filesystem::file_size(args->from)) / (1 << 20));
+    const train::PretrainedFormat read_as =
+        format == train::PretrainedFormat::kAuto ? train::detect_pretrained_format(args->from) : format;
+    step("reading " + args->from + " (" + size + ", " + train::pretrained_format_name(read_as) + ")");
+    const train::ImportReport report = train::import_pretrained(args->from, ex.model, params, format);
     train::WeightsFile out;
     const std::vector<std::string> filled_names = report.filled_names();
     const std::set<std::string> filled(filled_names.begin(), filled_names.end());
@@ -50,6 +61,7 @@ Registration import_command("weights import",
     out.attributes["imported_from"] = args->from + " (" + train::pretrained_format_name(report.format) + ")";
     out.attributes["import_report"] = report.text();
     out.attributes["config"] = ex.resolved_yaml;
+    step("writing " + args->out);
     train::save_weights(args->out, out);
     std::filesystem::path report_path = args->out;
     report_path.replace_extension(".import.txt");
@@ -80,6 +92,7 @@ Registration standin_command("weights standin",
   sub.add_option("--set", args->set, "override a config key (repeatable)");
   sub.callback([args] {
     const train::Experiment ex = train::load_experiment(args->config, args->set);
+    std::cout << "weights standin: building the network of " << args->config << std::endl;  // seconds at VGG-16's size
     Rng init_rng(ex.seed + 1000);  // not the training's own initialisation
     const AffContext model(ex.model, init_rng);
     train::WeightsFile out;

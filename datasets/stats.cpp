@@ -1,19 +1,34 @@
 #include "datasets/stats.h"
 
+#include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <memory>
+#include <ostream>
 #include <sstream>
 
+#include "core/progress.h"
 #include "datasets/frame_io.h"
 
 namespace affctx::datasets {
 
-SideStats compute_side_stats(const UmdDataset& dataset) {
+SideStats compute_side_stats(const UmdDataset& dataset, std::ostream* log) {
   SideStats stats;
   stats.side = side_name(dataset.options().side);
   stats.frames_per_category.assign(umd_categories().size(), 0);
   const int n = static_cast<int>(dataset.size());
   std::vector<std::array<float, 7>> present(n);
   std::vector<std::string> errors(n);
+  std::unique_ptr<Progress> progress;
+  if (log) {
+    *log << "checking the " << n << " frames of the " << stats.side << " side\n";
+    ProgressOptions p;
+    p.total_iterations = n;
+    p.log_every = 200;
+    progress = std::make_unique<Progress>(*log, p);
+  }
+  int checked = 0;
+  auto last_checked = std::chrono::steady_clock::now();
 #pragma omp parallel for schedule(dynamic, 4)
   for (int i = 0; i < n; ++i) {
     const FrameRecord& record = dataset.frame(i);
@@ -24,7 +39,17 @@ SideStats compute_side_stats(const UmdDataset& dataset) {
     } catch (const BadFrameError& e) {
       errors[i] = e.what();
     }
+    if (progress) {
+      // From whichever thread checked the frame, timed since the last one: img/s is all the threads' rate.
+#pragma omp critical(stats_progress)
+      {
+        const auto now = std::chrono::steady_clock::now();
+        progress->update(++checked, {}, std::nan(""), std::chrono::duration<double>(now - last_checked).count());
+        last_checked = now;
+      }
+    }
   }
+  if (progress) progress->finish();
   for (int i = 0; i < n; ++i) {
     if (!errors[i].empty()) {
       if (!dataset.options().skip_bad) throw std::runtime_error(errors[i]);

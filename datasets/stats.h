@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -18,9 +19,10 @@ struct SideStats {
   std::vector<std::string> bad;           // with skip_bad: one message per frame that failed a check
 };
 
-// Reads and checks all four files of every frame (in parallel). Without skip_bad, the first bad frame throws
-// its BadFrameError; with it, bad frames are counted in `bad` and recorded in the dataset's summary.
-SideStats compute_side_stats(const UmdDataset& dataset);
+// Reads and checks all four files of every frame (in parallel), with progress over the frames on `log` (nullptr:
+// quiet). Without skip_bad, the first bad frame throws its BadFrameError; with it, bad frames are counted in `bad`
+// and recorded in the dataset's summary.
+SideStats compute_side_stats(const UmdDataset& dataset, std::ostream* log = nullptr);
 
 // The table: one row per category and per affordance, one column per side, totals last.
 std::string format_stats(const std::vector<SideStats>& sides);

@@ -3,12 +3,14 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
+#include "core/progress.h"
 #include "datasets/contact_sheet.h"
 #include "datasets/provenance.h"
 #include "synth/synth_3d.h"
@@ -334,6 +336,15 @@ SynthReport synthesize_dataset(const SynthOptions& options) {
   const int n_frames = n_tools * options.frames_per_tool;
   std::vector<ContactSheetEntry> sheet(n_tools);
   std::string first_error;
+  std::unique_ptr<Progress> progress;
+  if (options.log) {
+    ProgressOptions p;
+    p.total_iterations = n_frames;
+    p.log_every = 50;
+    progress = std::make_unique<Progress>(*options.log, p);
+  }
+  int frames_done = 0;
+  auto last_done = std::chrono::steady_clock::now();
 
   // One level of threading: OpenCV's own pool inside our frame-parallel loop only oversubscribes the cores.
   const int opencv_threads = cv::getNumThreads();
@@ -355,7 +366,18 @@ SynthReport synthesize_dataset(const SynthOptions& options) {
 #pragma omp critical(synth_error)
       if (first_error.empty()) first_error = e.what();
     }
+    if (progress) {
+      // Whichever thread finishes a frame reports it, with the wall time since the last one: img/s is then the
+      // rate of all the threads together.
+#pragma omp critical(synth_progress)
+      {
+        const auto now = std::chrono::steady_clock::now();
+        progress->update(++frames_done, {}, std::nan(""), std::chrono::duration<double>(now - last_done).count());
+        last_done = now;
+      }
+    }
   }
+  if (progress) progress->finish();
   cv::setNumThreads(opencv_threads);
   if (!first_error.empty()) throw std::runtime_error("synth: " + first_error);
 

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <iosfwd>
 #include <string>
 
 #include "datasets/frame_io.h"
@@ -33,6 +34,7 @@ struct SynthOptions {
   SynthStyle style = SynthStyle::k3d;
   sim::SceneOptions scene;     // the 3D style's randomisation (sim/scene.h has the defaults)
   bool scene_json = true;      // the 3D style: write <stem>_scene.json beside each frame
+  std::ostream* log = nullptr;  // progress over the frames (core/progress.h); nullptr: quiet
 };
 
 struct SynthReport {

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -33,6 +34,11 @@ TEST(TrialsCommand, RunsTheTaskTableWithTheTruth) {
   EXPECT_EQ(lines, 4);
   EXPECT_TRUE(fs::exists(out / "tables.md"));
   EXPECT_TRUE(fs::exists(out / "tables.tex"));
+  // Progress over the scenes (plain lines off a terminal), and at the end where the outputs are.
+  EXPECT_TRUE(std::regex_search(r.output, std::regex("(^|\n)it 4/4 [0-9.e+]+ img/s ETA 00:00"))) << r.output;
+  EXPECT_NE(r.output.find("-> " + out.string() + "/ (tables.md, tables.tex, failures.md, trials.jsonl, pictures/)"),
+            std::string::npos)
+      << r.output;
   const auto none = testing::run_affctx("trials --scenario task");
   EXPECT_NE(none.exit_code, 0);
   EXPECT_NE(none.output.find("--ground-truth"), std::string::npos) << none.output;

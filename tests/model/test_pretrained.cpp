@@ -8,6 +8,7 @@
 
 #include <H5Cpp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -547,6 +548,15 @@ TEST(Pretrained, AffctxWeightsImportWritesTheImportedTensorsAndTheReport) {
       " --set model.input_std=1 --set model.fc_dim=32 --out " + testing::quoted((dir / "W.h5").string()));
   ASSERT_EQ(ok.exit_code, 0) << ok.output;
   EXPECT_TRUE(contains(ok.output, "imported 26 of")) << ok.output;
+  // Each slow step says itself as it starts, and the last line says where the outputs are.
+  EXPECT_TRUE(contains(ok.output, "weights import: building the network of " + config + "\n")) << ok.output;
+  EXPECT_TRUE(contains(ok.output, "weights import: reading " + (dir / "vgg16_notop.h5").string() + " (")) << ok.output;
+  EXPECT_TRUE(contains(ok.output, " MiB, keras)\n")) << ok.output;
+  EXPECT_TRUE(contains(ok.output, "weights import: writing " + (dir / "W.h5").string() + "\n")) << ok.output;
+  const std::string last_line = "wrote " + (dir / "W.h5").string() + " (26 tensors) and " +
+                                (dir / "W.import.txt").string() + "\n";
+  EXPECT_EQ(ok.output.substr(ok.output.size() - std::min(ok.output.size(), last_line.size())), last_line)
+      << ok.output;
   EXPECT_TRUE(fs::exists(dir / "W.import.txt"));
   const WeightsFile written = read_weights(dir / "W.h5");
   EXPECT_EQ(written.tensors.size(), 26u);  // the imported tensors only
