@@ -35,7 +35,8 @@ std::vector<std::string> mpirun_command(const TrainArgs& args) {
   const std::string threads =
       threads_env && *threads_env ? std::string(threads_env) : std::to_string(std::max(1u, cores / args.ranks));
   // -q: mpirun's own banners ("Primary job terminated normally, but 1 process returned a non-zero exit code", the
-  // MPI_ABORT notice) would repeat an error the ranks have printed; the exit code stays the ranks'.
+  // MPI_ABORT notice) would repeat an error the ranks have printed; the exit code stays the ranks'. It also hides
+  // mpirun's launch errors (not enough slots): the command is printed, to be rerun without -q.
   std::vector<std::string> cmd{"mpirun", "-q", "-np", std::to_string(args.ranks)};
   if (::geteuid() == 0) cmd.push_back("--allow-run-as-root");
   if (static_cast<unsigned>(args.ranks) > cores) cmd.push_back("--oversubscribe");

@@ -49,7 +49,6 @@ RanksAgreedError::RanksAgreedError(const std::string& message, int rank, int ran
                          : rank == kEveryRank ? "error on every rank (" + std::to_string(ranks) + " ranks): " + message
                                               : "error on rank " + std::to_string(rank) + " of " +
                                                     std::to_string(ranks) + ": " + message),
-      message_(message),
       reported_here_(reported_here) {}
 
 bool launched_by_mpi() {
@@ -152,16 +151,18 @@ void agree_on_error(const Communicator& comm, const std::string& error) {
   // FNV-1a of the message: equal digests on every rank say that every rank saw the same error.
   uint64_t digest = 1469598103934665603ull;
   for (unsigned char c : error) digest = (digest ^ c) * 1099511628211ull;
-  const int64_t failed = error.empty() ? 0 : 1, hash = static_cast<int64_t>(digest);
+  const int64_t failed = error.empty() ? 0 : comm.rank() + 1, hash = static_cast<int64_t>(digest);
   // Maxima of the values and of their complements (~ reverses the order): the maximum and minimum of each.
   int64_t extremes[4] = {failed, ~failed, hash, ~hash};
   comm.allreduce_max(extremes, 4);
   if (extremes[0] == 0) return;  // no rank failed
-  const bool every_rank_alike = ~extremes[1] == 1 && ~extremes[3] == extremes[2];
-  if (every_rank_alike) throw RanksAgreedError(error, RanksAgreedError::kEveryRank, comm.size(), comm.is_root());
-  if (error.empty())
-    throw RanksAgreedError("stopped: another rank failed (it says why)", comm.rank(), comm.size(), false);
-  throw RanksAgreedError(error, comm.rank(), comm.size(), true);
+  const bool every_rank_failed = ~extremes[1] > 0, alike = ~extremes[3] == extremes[2];
+  if (every_rank_failed && alike)
+    throw RanksAgreedError(error, RanksAgreedError::kEveryRank, comm.size(), comm.is_root());
+  if (!error.empty()) throw RanksAgreedError(error, comm.rank(), comm.size(), true);
+  // This rank had no error: it stops with the highest failing rank, which prints its own.
+  const int failed_rank = static_cast<int>(extremes[0] - 1);
+  throw RanksAgreedError("(printed by that rank)", failed_rank, comm.size(), false);
 }
 
 GradientAverager::GradientAverager(std::vector<NamedParameter> trainable, size_t bucket_bytes)

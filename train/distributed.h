@@ -29,11 +29,9 @@ class RanksAgreedError : public std::runtime_error {
   static constexpr int kEveryRank = -1;
   // `rank`: the rank whose error it is, or kEveryRank; `ranks`: the job's size.
   RanksAgreedError(const std::string& message, int rank, int ranks, bool reported_here);
-  const std::string& message() const { return message_; }
   bool reported_here() const { return reported_here_; }
 
  private:
-  std::string message_;
   bool reported_here_;
 };
 

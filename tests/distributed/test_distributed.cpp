@@ -227,6 +227,8 @@ TEST(Agreement, AnErrorOnAnyRankStopsEveryRankAndIsReportedOncePerCause) {
   const std::optional<RanksAgreedError> one = outcome(world().rank() == 1 ? "only here" : "");
   ASSERT_TRUE(one.has_value());
   EXPECT_EQ(one->reported_here(), world().rank() == 1);
+  // Rank 0 stops too, naming the rank that will say why.
+  EXPECT_EQ(std::string(one->what()).rfind("error on rank 1 of 2: ", 0), 0u) << one->what();
   if (world().rank() == 1) {
     EXPECT_STREQ(one->what(), "error on rank 1 of 2: only here");
   }
