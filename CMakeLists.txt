@@ -12,6 +12,8 @@ endif()
 option(AFFCTX_NATIVE "Compile for the host's vector instructions (-march=native); OFF for portable builds" ON)
 option(AFFCTX_BUILD_TESTS "Build the unit tests" ON)
 option(AFFCTX_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(AFFCTX_PCH "Precompile the heavy third-party headers once (docs/benchmarks/setup_times.md)" ON)
+option(AFFCTX_UNITY_APPS "Compile the command line's files in a few unity batches (docs/benchmarks/setup_times.md)" ON)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(AFFCTX_NATIVE)
@@ -58,6 +60,42 @@ find_package(MPI QUIET COMPONENTS C)
 affctx_require(MPI_C_FOUND "MPI (Open MPI: data-parallel training, mpirun)" "libopenmpi-dev openmpi-bin")
 find_package(Threads REQUIRED)
 
+# Precompiled headers: most of what a file compiles is headers (about 140k lines each: the standard library, Eigen,
+# and for the upper folders OpenCV and nlohmann-json), parsed once per build here instead of once per file. Two sets:
+# the standard library and Eigen/Core for every folder, plus Eigen's geometry, OpenCV's core and nlohmann-json for
+# the folders whose files include the whole stack (the arm, planning, the trials, the command line); loading the
+# larger one costs the light folders more than it saves them (docs/benchmarks/setup_times.md). GCC takes a
+# precompiled header only where the macro-defining flags agree, so the light set is made twice: without OpenMP (core,
+# pddl, sim) and with it (-fopenmp defines _OPENMP and _REENTRANT). A file's own includes still name what it uses.
+if(AFFCTX_PCH)
+  set(affctx_pch_light <algorithm> <array> <cmath> <functional> <map> <memory> <optional> <random> <sstream>
+      <string> <unordered_map> <vector> <Eigen/Core>)
+  set(affctx_pch_heavy ${affctx_pch_light} <filesystem> <Eigen/Geometry> <opencv2/core.hpp> <nlohmann/json.hpp>)
+  file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/pch/affctx_pch.cpp CONTENT "// The precompiled headers' own unit.\n")
+  foreach(kind plain light heavy)
+    add_library(affctx_pch_${kind} OBJECT ${CMAKE_BINARY_DIR}/pch/affctx_pch.cpp)
+    target_link_libraries(affctx_pch_${kind} PRIVATE Eigen3::Eigen)
+  endforeach()
+  target_precompile_headers(affctx_pch_plain PRIVATE ${affctx_pch_light})
+  target_precompile_headers(affctx_pch_light PRIVATE ${affctx_pch_light})
+  target_precompile_headers(affctx_pch_heavy PRIVATE ${affctx_pch_heavy})
+  target_link_libraries(affctx_pch_light PRIVATE OpenMP::OpenMP_CXX Threads::Threads)
+  target_link_libraries(affctx_pch_heavy PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
+                        Threads::Threads)
+endif()
+# Gives `target` the precompiled header that suits `folder` (its source folder; a test program's: the one it tests).
+function(affctx_use_pch target folder)
+  if(NOT AFFCTX_PCH)
+    return()
+  elseif(folder MATCHES "^(core|pddl|sim)$")
+    target_precompile_headers(${target} REUSE_FROM affctx_pch_plain)
+  elseif(folder MATCHES "^(robot|planning|trials|apps|bench)$")
+    target_precompile_headers(${target} REUSE_FROM affctx_pch_heavy)
+  else()
+    target_precompile_headers(${target} REUSE_FROM affctx_pch_light)
+  endif()
+endfunction()
+
 # Each folder is one library with one job (docs/design/layout.md); dependencies point down only, and each link line
 # is exactly what the folder's files include:
 #   core, pddl <- autograd, sim <- layers, datasets <- synth, model <- train, eval, robot <- planning <- trials <- apps
@@ -66,6 +104,7 @@ function(affctx_library name folder)
   add_library(${name} STATIC ${sources})
   target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
   target_link_libraries(${name} PUBLIC ${ARGN})
+  affctx_use_pch(${name} ${folder})
 endfunction()
 
 affctx_library(affctx_core core Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json)
@@ -115,6 +154,12 @@ target_link_libraries(affctx PRIVATE affctx_trials affctx_planning affctx_robot 
                       CLI11::CLI11 nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 target_compile_definitions(affctx PRIVATE AFFCTX_VERSION="${PROJECT_VERSION}"
                            AFFCTX_INSTALLED_DATA_DIR="${AFFCTX_DATA_DIR}")
+affctx_use_pch(affctx apps)
+# The commands' files all parse CLI11 and most of the libraries' headers: compiled four or five to a unit, they are
+# parsed and instantiated once per unit (a change to one command recompiles its batch).
+if(AFFCTX_UNITY_APPS)
+  set_target_properties(affctx PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 5)
+endif()
 install(TARGETS affctx RUNTIME DESTINATION bin)
 
 if(AFFCTX_BUILD_TESTS)

@@ -19,6 +19,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "apps/command.h"
+#include "apps/process_cpu_time.h"
 #include "autograd/flops.h"
 #include "core/statistics.h"
 #include "datasets/preprocess.h"
@@ -45,12 +46,6 @@ struct Options {
 };
 
 // CPU seconds of the whole process (all threads): on a shared machine it shows the work apart from the waiting.
-double process_cpu_seconds() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 // A synthetic preprocessed frame: noise of the input's magnitude with one brighter object, the object's box,
 // and a label map splitting the object into two affordances (grasp on the left, wrap-grasp on the right), so
 // every loss term and target of the training step has something to compute.
@@ -248,7 +243,7 @@ void run(const Options& opt) {
   print_phase("inference", result["infer"]);
 }
 
-static Registration reg("bench network", "Time a training iteration and an inference pass of a config's network",
+static Registration bench_network_command("bench network", "Time a training iteration and an inference pass of a config's network",
                         [](CLI::App& sub) {
   auto opt = std::make_shared<Options>();
   sub.add_option("--config", opt->config, "Experiment YAML (its model and solver sections are used)")

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "apps/command.h"
+#include "apps/process_cpu_time.h"
 #include "autograd/ops.h"
 #include "core/statistics.h"
 
@@ -87,15 +88,7 @@ BenchCase gemm_case(int64_t n) {
   return {"matmul", dims({n, n}) + "x" + dims({n, n}), flops, 2 * flops, graph_case({{n, n}, {n, n}}, op)};
 }
 
-// CPU seconds used by the whole process so far (all threads): on a shared machine, where wall time depends on
-// the other tenants, this shows how much work a case took.
-double process_cpu_seconds() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-struct Options {
+struct BenchOpsOptions {
   bool json = false;
   int repeats = 10;
   int warmup = 2;
@@ -103,7 +96,7 @@ struct Options {
   std::string filter;
 };
 
-void run(const Options& opt) {
+void run_bench_ops(const BenchOpsOptions& opt) {
   if (opt.repeats < 1 || opt.warmup < 0 || opt.threads < 1)
     throw std::runtime_error("bench ops: --repeats and --threads must be >= 1, --warmup >= 0");
   omp_set_num_threads(opt.threads);
@@ -158,14 +151,14 @@ void run(const Options& opt) {
   if (opt.json) std::cout << results.dump(2) << "\n";
 }
 
-static Registration reg("bench ops", "Time conv2d, conv_transpose2d and matmul forward and backward", [](CLI::App& sub) {
-  auto opt = std::make_shared<Options>();
+static Registration bench_ops_command("bench ops", "Time conv2d, conv_transpose2d and matmul forward and backward", [](CLI::App& sub) {
+  auto opt = std::make_shared<BenchOpsOptions>();
   sub.add_flag("--json", opt->json, "Print one JSON object per case instead of a table");
   sub.add_option("--repeats", opt->repeats, "Timed runs per case (the median is reported)")->capture_default_str();
   sub.add_option("--warmup", opt->warmup, "Untimed runs before the timed ones")->capture_default_str();
   sub.add_option("--threads", opt->threads, "OpenMP / Eigen threads")->capture_default_str();
   sub.add_option("--filter", opt->filter, "Only the cases whose 'op shape' contains this text");
-  sub.callback([opt] { run(*opt); });
+  sub.callback([opt] { run_bench_ops(*opt); });
 });
 
 }  // namespace

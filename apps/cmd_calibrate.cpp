@@ -46,7 +46,7 @@ const char* kPairsHelp =
     "4x4}, each with \"camera_from_marker\": 4x4}, ...]}; 4x4 = four rows of four numbers (row-major) or sixteen "
     "numbers, metres; at least 3 pairs";
 
-Registration reg("calibrate", "eye-to-hand calibration: camera-in-base and marker-on-hand from observed pairs",
+Registration calibrate_command("calibrate", "eye-to-hand calibration: camera-in-base and marker-on-hand from observed pairs",
                  [](CLI::App& sub) {
   auto opt = std::make_shared<CalibrateOptions>();
   sub.add_option("--pairs", opt->pairs, kPairsHelp)->required()->check(CLI::ExistingFile);

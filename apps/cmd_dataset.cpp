@@ -20,7 +20,7 @@ struct StatsArgs {
   std::string size = "640x480";
 };
 
-affctx::apps::Registration reg(
+affctx::apps::Registration dataset_command(
     "dataset stats", "frames per category and per affordance on each side of a split", [](CLI::App& sub) {
       auto args = std::make_shared<StatsArgs>();
       sub.add_option("--data", args->data, "dataset folder (holding tools/)")->required();

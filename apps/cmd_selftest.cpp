@@ -167,7 +167,7 @@ struct SelftestOptions {
   uint64_t seed = 1;
 };
 
-const Registration reg("selftest", "check the autograd engine: train a tiny network, gradient checks, memory",
+const Registration selftest_command("selftest", "check the autograd engine: train a tiny network, gradient checks, memory",
                        [](CLI::App& sub) {
   auto opt = std::make_shared<SelftestOptions>();
   sub.add_option("--seed", opt->seed, "random seed of the test data and weights")->capture_default_str();

@@ -28,7 +28,7 @@ affctx::sim::Range parse_range(const std::string& text, const char* option, doub
   return {lo, hi};
 }
 
-affctx::apps::Registration reg(
+affctx::apps::Registration synth_command(
     "synth", "write a synthetic dataset in the UMD part-affordance format", [](CLI::App& sub) {
       auto args = std::make_shared<SynthArgs>();
       sub.add_option("--out", args->options.out, "dataset folder to write (tools/, split files, contact sheet)")

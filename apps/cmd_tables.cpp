@@ -21,7 +21,7 @@ struct TablesOptions {
   std::vector<std::string> tables;
 };
 
-Registration reg("tables", "regenerate the paper's three vision tables from evaluated runs", [](CLI::App& sub) {
+Registration tables_command("tables", "regenerate the paper's three vision tables from evaluated runs", [](CLI::App& sub) {
   auto opt = std::make_shared<TablesOptions>();
   sub.add_option("--runs", opt->runs, "evaluated run folders (each holding eval/scores.json)")->required();
   sub.add_option("--format", opt->format, "md or latex")->check(CLI::IsMember({"md", "markdown", "latex"}));

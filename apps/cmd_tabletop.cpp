@@ -78,7 +78,7 @@ std::string point(const affctx::sim::Vec3& p) {
   return s.str();
 }
 
-affctx::apps::Registration reg(
+affctx::apps::Registration tabletop_command(
     "tabletop", "render a table-top scene of several objects and task props, with its ground truth", [](CLI::App& sub) {
       auto args = std::make_shared<TabletopArgs>();
       sub.add_option("--seed", args->seed, "random seed (same seed and options, same bytes)")->capture_default_str();

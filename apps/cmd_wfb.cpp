@@ -27,7 +27,7 @@ struct WfbOptions {
   std::string pred, gt;
 };
 
-Registration reg("wfb", "weighted F-measure (Margolin et al. 2014) of one prediction/ground-truth image pair",
+Registration wfb_command("wfb", "weighted F-measure (Margolin et al. 2014) of one prediction/ground-truth image pair",
                  [](CLI::App& sub) {
                    auto opt = std::make_shared<WfbOptions>();
                    sub.add_option("--pred", opt->pred, "8-bit prediction image; value / 255 is the map")

@@ -13,6 +13,7 @@ function(affctx_test folder)
   target_compile_definitions(test_${folder} PRIVATE AFFCTX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              AFFCTX_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  affctx_use_pch(test_${folder} ${folder})
 endfunction()
 
 affctx_test(core affctx_core)
@@ -44,6 +45,7 @@ add_test(NAME layout.folders COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layout/che
 add_executable(test_distributed ${CMAKE_CURRENT_SOURCE_DIR}/distributed/test_distributed.cpp)
 target_link_libraries(test_distributed PRIVATE affctx_train affctx_synth GTest::gtest)
 target_compile_definitions(test_distributed PRIVATE AFFCTX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+affctx_use_pch(test_distributed distributed)
 add_test(NAME distributed.two_ranks
          COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe $<TARGET_FILE:test_distributed>)
 # Open MPI refuses root without these (CI runs as root); --oversubscribe: a loaded or one-core machine still runs it.
@@ -66,5 +68,6 @@ if(AFFCTX_BUILD_BENCHMARKS)
     add_executable(${name} ${src})
     target_link_libraries(${name} PRIVATE affctx_trials affctx_eval affctx_train affctx_synth benchmark::benchmark)
     target_compile_definitions(${name} PRIVATE AFFCTX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    affctx_use_pch(${name} bench)
   endforeach()
 endif()
