@@ -1,18 +1,26 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages affctx builds with, only those that are missing, without prompting.
-# Usage: scripts/install_deps.sh [--python] [extra-package ...]
+# Usage: scripts/install_deps.sh [--python] [--browser] [extra-package ...]
 #   --python also installs what scripts/convert_torchvision_vgg16.py needs (python3-torch, python3-h5py; about
 #   1 GB): only for importing torchvision VGG-16 weights, and for the test of that route (skipped without them).
+#   --browser also installs Debian's headless Chromium (chromium-headless-shell), in which the test suite opens the
+#   report page (scripts/test.sh passes it).
 set -euo pipefail
 
 extra=()
 for arg in "$@"; do
-  if [ "$arg" = "--python" ]; then extra+=(python3-torch python3-h5py); else extra+=("$arg"); fi
+  case "$arg" in
+    --python) extra+=(python3-torch python3-h5py) ;;
+    --browser) extra+=(chromium-headless-shell) ;;
+    *) extra+=("$arg") ;;
+  esac
 done
 
 # libprotobuf-dev and protobuf-compiler: reading Caffe .caffemodel weights (model/proto/caffe_weights.proto).
 # libopenmpi-dev and openmpi-bin: data-parallel training over MPI (train/distributed.h, mpirun).
-packages=(g++ make cmake pkg-config git ca-certificates
+# ninja-build and ccache: a faster first build and cached rebuilds (scripts/build.sh).
+# gnuplot-nox: the plots (loss.png, the report page's curves), drawn by gnuplot rather than by hand (core/plot.h).
+packages=(g++ make cmake pkg-config git ca-certificates ninja-build ccache gnuplot-nox
           libeigen3-dev libopencv-dev libhdf5-dev libmatio-dev libceres-dev libsuitesparse-dev
           libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
           libprotobuf-dev protobuf-compiler libopenmpi-dev openmpi-bin ${extra[@]+"${extra[@]}"})

@@ -26,8 +26,8 @@ ranks="${AFFCTX_RANKS:-$(nproc 2>/dev/null || echo 1)}"
 
 step "installing missing Debian packages"
 scripts/install_deps.sh
-step "building (Release)"
-scripts/build.sh
+step "building affctx (Release; scripts/test.sh builds the tests too)"
+scripts/build.sh --target affctx
 step "engine self-test"
 "$bin" selftest
 step "op benchmarks (conv2d at VGG shapes, GEMM)"
@@ -67,4 +67,5 @@ elif OMP_NUM_THREADS=1 "$bin" act --run "$run" --do grasp --rgb "$data/tools/$ac
 else
   echo "(no grasp on that frame: see $run/act/act.png)"
 fi
-printf '\nloss curve: %s\noutput directory: %s\n' "$run/loss.png" "$run"
+printf '\nthe run on one page (open it in a browser): %s\nloss curve: %s\noutput directory: %s\n' \
+  "$run/report.html" "$run/loss.png" "$run"
