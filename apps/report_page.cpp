@@ -37,8 +37,8 @@ void add_training_curves(const fs::path& run, eval::RunReportInput& input) {
   input.training_panels = train::loss_panels(table, options);
   input.training_note = std::to_string(table.iterations.size()) + " iterations from " + csv.string() +
                         "; faint: each iteration, bold: the mean of the last " +
-                        std::to_string(options.smooth_window) + "; a panel is on a log axis where its values span "
-                        "more than two decades.";
+                        std::to_string(options.smooth_window) + "; a panel is on a log axis where its values (5th to "
+                        "95th percentile) span more than two decades.";
   if (options.images_per_iteration <= 0) input.training_note += " No images/s panel: run.json is missing.";
 }
 

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 
 #include "core/atomic_file.h"
@@ -51,6 +52,28 @@ std::string lightened(const std::string& colour) {
 }
 
 bool drawable(double y, bool log_y) { return std::isfinite(y) && (!log_y || y > 0.0); }
+
+// A round step (1, 2 or 5 times a power of ten) that cuts `span` into at most `ticks` intervals: gnuplot's own
+// choice crowds a small panel's x axis ("500 1000150020002500").
+double round_step(double span, int ticks) {
+  if (!(span > 0)) return 0;
+  const double raw = span / ticks, power = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (m * power >= raw) return m * power;
+  return 10 * power;
+}
+
+// The x span of a panel's drawable points (0 when there are none).
+double x_span(const PlotPanel& panel) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const PlotSeries& s : panel.series)
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
+      if (std::isfinite(s.x[i]) && drawable(s.y[i], panel.log_y)) {
+        lo = std::min(lo, s.x[i]);
+        hi = std::max(hi, s.x[i]);
+      }
+  return hi > lo ? hi - lo : 0;
+}
 
 // The series' points as a gnuplot data block; a blank line where a gap is (gnuplot breaks the line there).
 // Returns false when nothing is drawable.
@@ -146,9 +169,10 @@ void write_panel(std::ostream& gp, const PlotPanel& panel, const std::vector<std
   if (panel.x_max > panel.x_min)
     gp << "set xrange [" << panel.x_min << ":" << panel.x_max << "]\n";
   else
-    gp << "set autoscale x\n";
-  if (panel.x_tick > 0)
-    gp << "set xtics " << panel.x_tick << "\n";
+    gp << "set autoscale xfix\n";  // the data's own range, not stretched to the next tick
+  const double x_step = panel.x_tick > 0 ? panel.x_tick : round_step(x_span(panel), 4);
+  if (x_step > 0)
+    gp << "set xtics " << x_step << "\n";
   else
     gp << "set xtics autofreq\n";
   std::vector<std::string> parts;

@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/statistics.h"
+
 namespace affctx {
 namespace train {
 namespace {
@@ -13,15 +15,14 @@ namespace {
 const char* const kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
                                 "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 
-// More than two decades between the smallest and the largest positive value: a log axis reads better.
+// More than two decades between the 5th and the 95th percentile of the positive values: a log axis reads better
+// (a few near-zero outliers alone do not make one).
 bool wants_log_axis(const std::vector<double>& values) {
-  double lo = std::numeric_limits<double>::infinity(), hi = 0;
+  std::vector<double> positive;
   for (double v : values)
-    if (std::isfinite(v) && v > 0) {
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
-    }
-  return hi > 0 && hi / lo > 100.0;
+    if (std::isfinite(v) && v > 0) positive.push_back(v);
+  if (positive.size() < 2) return false;
+  return quantile(positive, 0.95) > 100.0 * quantile(positive, 0.05);
 }
 
 PlotPanel curve_panel(const std::string& title, const std::vector<double>& x, const std::vector<double>& y,

@@ -91,6 +91,8 @@ TEST(Plot, LongSeriesAreThinnedAndKeepTheirLastPoint) {
   EXPECT_LE(count_of(block, "\n"), 101);
   EXPECT_GE(count_of(block, "\n"), 90);
   EXPECT_NE(block.find("9999 9999\n"), std::string::npos);
+  // A round x step that leaves room for the labels: 0, 5000 (not gnuplot's 1000, 2000, ... on a small panel).
+  EXPECT_NE(script.find("set xtics 5000\n"), std::string::npos) << script.substr(script.find("EOD\nset grid"));
 }
 
 TEST(Plot, BadInputIsRefusedWithTheSeriesNamed) {

@@ -66,8 +66,9 @@ TEST(LossPlot, OnePanelPerTermPlusLearningRateAndSpeed) {
   for (int i = 1; i <= 300; ++i) {
     table.iterations.push_back(i);
     table.values[0].push_back(1.0 / i + 0.01 * (i % 7));
-    table.values[1].push_back(i == 1 ? 2e-6 : 0.5 * std::exp(-i / 100.0));  // five decades: a log axis
-    table.values[2].push_back(i == 50 ? std::nan("") : 2.0 + 0.1 * (i % 3));
+    table.values[1].push_back(0.5 * std::exp(-i / 20.0));  // falls through six decades: a log axis
+    // One outlier near zero does not make a log axis.
+    table.values[2].push_back(i == 50 ? std::nan("") : i == 60 ? 1e-6 : 2.0 + 0.1 * (i % 3));
     table.lr.push_back(0.001);
     table.seconds.push_back(0.5);
   }
