@@ -13,7 +13,7 @@ option(AFFCTX_NATIVE "Compile for the host's vector instructions (-march=native)
 option(AFFCTX_BUILD_TESTS "Build the unit tests" ON)
 option(AFFCTX_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(AFFCTX_PCH "Precompile the heavy third-party headers once (docs/benchmarks/setup_times.md)" ON)
-option(AFFCTX_UNITY_APPS "Compile the command line's files in a few unity batches (docs/benchmarks/setup_times.md)" ON)
+option(AFFCTX_UNITY "Compile the heaviest folders' files a few to a unit (docs/benchmarks/setup_times.md)" ON)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(AFFCTX_NATIVE)
@@ -155,10 +155,15 @@ target_link_libraries(affctx PRIVATE affctx_trials affctx_planning affctx_robot 
 target_compile_definitions(affctx PRIVATE AFFCTX_VERSION="${PROJECT_VERSION}"
                            AFFCTX_INSTALLED_DATA_DIR="${AFFCTX_DATA_DIR}")
 affctx_use_pch(affctx apps)
-# The commands' files all parse CLI11 and most of the libraries' headers: compiled four or five to a unit, they are
-# parsed and instantiated once per unit (a change to one command recompiles its batch).
-if(AFFCTX_UNITY_APPS)
+# Unity batches where every file compiles the same heavy headers and templates (the command line: CLI11 and most of
+# the libraries' headers; the arm, planning, the trials and the scene models: Eigen's geometry and decompositions):
+# compiled four or five to a unit, they are parsed and instantiated once per unit. A change to one file recompiles
+# its batch; the network's folders (autograd, layers) stay one file per unit.
+if(AFFCTX_UNITY)
   set_target_properties(affctx PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 5)
+  foreach(target affctx_sim affctx_robot affctx_planning affctx_trials)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+  endforeach()
 endif()
 install(TARGETS affctx RUNTIME DESTINATION bin)
 

@@ -6,6 +6,9 @@
 
 namespace affctx {
 
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double radians(double degrees) { return degrees * kPi / 180; }
+
 // Rotation from roll, pitch, yaw about the fixed x, y, z axes (URDF's rpy): R = Rz(yaw) Ry(pitch) Rx(roll).
 Eigen::Matrix3d rotation_from_rpy(double roll, double pitch, double yaw);
 

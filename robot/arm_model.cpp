@@ -13,9 +13,8 @@
 namespace affctx::arm {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
-std::string number(double v) {
+std::string number_text(double v) {
   std::ostringstream s;
   s.precision(10);
   s << v;
@@ -49,14 +48,14 @@ JointSpec read_joint(const YAML::Node& node, const JointSpec* defaults, const st
     const auto limits = numbers(node["limits"], where, key + ".limits", 2);
     if (!(limits[0] < limits[1]))
       fail(where, key + ".limits", node["limits"],
-           "lower " + number(limits[0]) + " must be below upper " + number(limits[1]));
+           "lower " + number_text(limits[0]) + " must be below upper " + number_text(limits[1]));
     joint.lower = limits[0];
     joint.upper = limits[1];
   } else if (!defaults) {
     fail(where, key + ".limits", node, "missing (a joint beyond the Panda's seven has no default)");
   }
   if (!(joint.max_velocity > 0.0))
-    fail(where, key + ".max_velocity", node["max_velocity"], "must be > 0, got " + number(joint.max_velocity));
+    fail(where, key + ".max_velocity", node["max_velocity"], "must be > 0, got " + number_text(joint.max_velocity));
   return joint;
 }
 
@@ -89,8 +88,8 @@ void ArmModel::validate() const {
     const std::string key = "arm.joints[" + std::to_string(i) + "]";
     for (double v : {j.a, j.d, j.alpha, j.theta_offset, j.lower, j.upper, j.max_velocity})
       if (!std::isfinite(v)) bad(key, "every value must be finite");
-    if (!(j.lower < j.upper)) bad(key + ".limits", "lower " + number(j.lower) + " must be below upper " + number(j.upper));
-    if (!(j.max_velocity > 0.0)) bad(key + ".max_velocity", "must be > 0, got " + number(j.max_velocity));
+    if (!(j.lower < j.upper)) bad(key + ".limits", "lower " + number_text(j.lower) + " must be below upper " + number_text(j.upper));
+    if (!(j.max_velocity > 0.0)) bad(key + ".max_velocity", "must be > 0, got " + number_text(j.max_velocity));
   }
   for (double v : {flange.a, flange.d, flange.alpha})
     if (!std::isfinite(v)) bad("arm.flange", "every value must be finite");
@@ -102,8 +101,8 @@ void ArmModel::validate() const {
     bad("arm.ready", std::to_string(ready.size()) + " joint angles for a " + std::to_string(dof()) + "-joint arm");
   for (int i = 0; i < dof(); ++i)
     if (!(ready[i] >= joints[i].lower && ready[i] <= joints[i].upper))
-      bad("arm.ready[" + std::to_string(i) + "]", number(ready[i]) + " is outside the joint's limits [" +
-                                                      number(joints[i].lower) + ", " + number(joints[i].upper) + "]");
+      bad("arm.ready[" + std::to_string(i) + "]", number_text(ready[i]) + " is outside the joint's limits [" +
+                                                      number_text(joints[i].lower) + ", " + number_text(joints[i].upper) + "]");
 }
 
 ArmModel panda() {

@@ -72,12 +72,12 @@ void check_map(const YAML::Node& node, const std::string& where, const std::stri
   yaml_fields::reject_unknown_keys(node, allowed, where, camera_key(key));
 }
 
-double number(const YAML::Node& node, const std::string& where, const std::string& key) {
+double camera_number(const YAML::Node& node, const std::string& where, const std::string& key) {
   return yaml_fields::number(node, where, camera_key(key));
 }
 
 int positive_int(const YAML::Node& node, const std::string& where, const std::string& key) {
-  const double value = number(node, where, key);
+  const double value = camera_number(node, where, key);
   if (value <= 0 || value != std::floor(value) || value > 1e6)
     fail(where, key, node, "expected a positive whole number of pixels, got " + node.Scalar());
   return static_cast<int>(value);
@@ -122,7 +122,7 @@ Eigen::Isometry3d parse_pose(const YAML::Node& node, const std::string& where) {
   for (int r = 0; r < 4; ++r) {
     if (!m[r].IsSequence() || m[r].size() != 4) fail(where, mkey, m[r], "expected 4 rows of 4 numbers");
     for (int c = 0; c < 4; ++c)
-      matrix(r, c) = number(m[r][c], where, mkey + "[" + std::to_string(r) + "][" + std::to_string(c) + "]");
+      matrix(r, c) = camera_number(m[r][c], where, mkey + "[" + std::to_string(r) + "][" + std::to_string(c) + "]");
   }
   try {
     pose = rigid_pose_from_matrix(matrix, mkey);
@@ -141,10 +141,10 @@ Camera parse_camera(const YAML::Node& node, const std::string& where) {
   const int width = node["width"] ? positive_int(node["width"], where, "width") : 640;
   const int height = node["height"] ? positive_int(node["height"], where, "height") : 480;
   camera = camera.resized(width, height);
-  if (node["fx"]) camera.intrinsics.fx = number(node["fx"], where, "fx");
-  if (node["fy"]) camera.intrinsics.fy = number(node["fy"], where, "fy");
-  if (node["cx"]) camera.intrinsics.cx = number(node["cx"], where, "cx");
-  if (node["cy"]) camera.intrinsics.cy = number(node["cy"], where, "cy");
+  if (node["fx"]) camera.intrinsics.fx = camera_number(node["fx"], where, "fx");
+  if (node["fy"]) camera.intrinsics.fy = camera_number(node["fy"], where, "fy");
+  if (node["cx"]) camera.intrinsics.cx = camera_number(node["cx"], where, "cx");
+  if (node["cy"]) camera.intrinsics.cy = camera_number(node["cy"], where, "cy");
   if (camera.intrinsics.fx <= 0) fail(where, "fx", node["fx"], "must be > 0");
   if (camera.intrinsics.fy <= 0) fail(where, "fy", node["fy"], "must be > 0");
   if (node["base_from_camera"]) camera.base_from_camera = parse_pose(node["base_from_camera"], where);

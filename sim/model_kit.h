@@ -12,11 +12,12 @@
 #include <vector>
 
 #include "core/random.h"
+#include "core/rotation.h"
 #include "sim/tool_model.h"
 
 namespace affctx::sim::kit {
 
-constexpr double kPi = 3.14159265358979323846;
+using affctx::kPi;
 constexpr double kSteel = 7800, kPlastic = 1150, kWood = 700, kCeramic = 2400, kRubber = 1100, kGlass = 2500,
                  kAluminium = 2700;
 

@@ -4,11 +4,12 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/rotation.h"
+
 namespace affctx::sim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 Vec2 axis_of(double yaw, int k) { return k == 0 ? Vec2(std::cos(yaw), std::sin(yaw)) : Vec2(-std::sin(yaw), std::cos(yaw)); }
 

@@ -12,8 +12,6 @@ namespace {
 
 using kit::surface;
 
-constexpr double kPi = 3.14159265358979323846;
-double deg(double d) { return d * kPi / 180; }
 
 // Light wood, white or grey laminate, or a dark top.
 Material table_top(Rng& rng, bool textures) {
@@ -158,7 +156,7 @@ struct CameraPlacement {
 CameraPlacement place_camera(Scene& scene, const SceneOptions& options, double support_radius, double tool_radius,
                              Rng& rng) {
   const double azimuth = rng.uniform(0, 2 * kPi);
-  const double elevation = deg(options.elevation_deg.draw(rng));
+  const double elevation = radians(options.elevation_deg.draw(rng));
   const double distance = options.distance_m.draw(rng);
   const double offset_room = std::max(0.0, std::min(0.03, support_radius - tool_radius * 0.5));
   scene.tool_offset = Vec2(rng.uniform(-offset_room, offset_room), rng.uniform(-offset_room, offset_room));
@@ -169,7 +167,7 @@ CameraPlacement place_camera(Scene& scene, const SceneOptions& options, double s
   const Vec3 forward = (look - eye).normalized();
   Vec3 right = forward.cross(Vec3::UnitZ()).normalized();
   Vec3 down = forward.cross(right);
-  const double roll = deg(options.roll_deg.draw(rng));
+  const double roll = radians(options.roll_deg.draw(rng));
   const Vec3 r2 = std::cos(roll) * right + std::sin(roll) * down, d2 = -std::sin(roll) * right + std::cos(roll) * down;
   scene.world_from_camera.linear().col(0) = r2;
   scene.world_from_camera.linear().col(1) = d2;
@@ -308,7 +306,7 @@ Scene make_scene(const ToolModel& tool, const std::string& tool_name, const Scen
   add_distractors(scene, options, floor_z, support.reach, table, toward_camera, rng);
   light_scene(scene.capture, options, Vec3(0, 0, scene.support_height), camera.eye, rng);
   scene.start_yaw = rng.uniform(0, 2 * kPi);
-  scene.turn = deg(options.turn_deg.draw(rng)) * (rng.bernoulli(0.5) ? 1 : -1);
+  scene.turn = radians(options.turn_deg.draw(rng)) * (rng.bernoulli(0.5) ? 1 : -1);
   return scene;
 }
 

@@ -6,11 +6,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/rotation.h"
+
 namespace affctx::sim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 double dot2(const Vec2& v) { return v.dot(v); }
 double sign(double x) { return x < 0 ? -1.0 : 1.0; }

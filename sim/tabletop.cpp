@@ -18,8 +18,6 @@ namespace {
 
 using kit::surface;
 
-constexpr double kPi = 3.14159265358979323846;
-double deg(double d) { return d * kPi / 180; }
 
 Pose pose_on_table(const Vec2& xy, double yaw) {
   Pose p = Pose::Identity();
@@ -99,7 +97,7 @@ std::string with_count(std::map<std::string, int>& counts, const std::string& na
 
 Pose TabletopCamera::pose() const {
   if (world_from_camera) return *world_from_camera;
-  const double el = deg(elevation_deg), az = deg(azimuth_deg), roll = deg(roll_deg);
+  const double el = radians(elevation_deg), az = radians(azimuth_deg), roll = radians(roll_deg);
   const Vec3 eye = look_at + distance_m * Vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
   const Vec3 forward = (look_at - eye).normalized();
   // forward x up, written out so that it stays defined looking straight down.
