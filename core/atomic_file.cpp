@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -52,6 +53,14 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view b
     out.flush();
     if (!out) throw std::runtime_error("cannot write " + path.string() + " (disk full?)");
   });
+}
+
+std::string read_file_bytes(const std::filesystem::path& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + what + " " + path.string());
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  return bytes.str();
 }
 
 }  // namespace affctx

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <string>
 #include <string_view>
 
 namespace affctx {
@@ -18,5 +19,8 @@ void write_atomically(const std::filesystem::path& path,
 
 // Writes `bytes` to `path` atomically, creating the parent folder; throws std::runtime_error naming the file.
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
+
+// The whole file, as bytes; throws std::runtime_error "cannot read <what> <file>".
+std::string read_file_bytes(const std::filesystem::path& path, const std::string& what = "the file");
 
 }  // namespace affctx

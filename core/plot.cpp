@@ -99,13 +99,6 @@ bool write_block(std::ostream& out, const std::string& name, const PlotSeries& s
   return true;
 }
 
-std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 // Runs `gnuplot script` with its output in `log`; returns the exit status (127: not started).
 int run_gnuplot(const std::filesystem::path& script, const std::filesystem::path& log) {
   posix_spawn_file_actions_t actions;
@@ -275,7 +268,7 @@ void draw(const std::string& script_text, const std::vector<std::filesystem::pat
   for (const std::filesystem::path& output : outputs)
     written = written && std::filesystem::exists(output) && std::filesystem::file_size(output) > 0;
   if (!written) {
-    std::string messages = read_text(log);
+    std::string messages = read_file_bytes(log, "gnuplot's messages");
     if (messages.size() > 2000) messages = messages.substr(0, 2000) + "...";
     throw PlotError("plot " + what + ": gnuplot failed (exit " + std::to_string(status) + "): " + messages);
   }
@@ -314,7 +307,7 @@ std::vector<std::string> plot_panels_svg(const std::vector<PlotPanel>& panels, c
        std::to_string(panels.size()) + " SVG panels");
   std::vector<std::string> svgs;
   for (size_t p = 0; p < outputs.size(); ++p) {
-    const std::string text = read_text(outputs[p]);
+    const std::string text = read_file_bytes(outputs[p], "a drawn panel");
     // The <svg> element alone (no XML declaration), to sit inside a page.
     const size_t start = text.find("<svg");
     svgs.push_back(prefix_ids(start == std::string::npos ? text : text.substr(start),

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
-#include <fstream>
 #include <iomanip>
 #include <map>
 #include <sstream>
@@ -22,14 +21,6 @@ namespace affctx::eval {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("report: cannot read " + path.string());
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  return bytes.str();
-}
 
 std::string fixed(double value, int digits) {
   std::ostringstream out;
@@ -94,7 +85,7 @@ std::string run_section(const fs::path& run_dir) {
   }
   const fs::path config = run_dir / "config.yaml";
   if (fs::exists(config)) {
-    const std::string text = read_bytes(config);
+    const std::string text = read_file_bytes(config, "the run's config");
     const auto lines = std::count(text.begin(), text.end(), '\n');
     html += "<details><summary>config.yaml (" + std::to_string(lines) + " lines, every key resolved)</summary><pre>" +
             html_escape(text) + "</pre></details>\n";
@@ -234,7 +225,7 @@ std::string gallery_section(const fs::path& run_dir) {
       const std::string caption = pick + ": " + fixed(score, 3) + " - " + image;
       html += "<figure class=\"shot\">";
       if (!file.empty() && fs::exists(eval_dir / file))
-        html += inline_image(read_bytes(eval_dir / file), "image/jpeg", caption);
+        html += inline_image(read_file_bytes(eval_dir / file, "a gallery picture"), "image/jpeg", caption);
       else
         html += warning("missing " + html_escape((eval_dir / file).string()));
       html += "<figcaption>" + html_escape(caption) + "</figcaption></figure>\n";

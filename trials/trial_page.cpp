@@ -2,26 +2,18 @@
 
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 #include <tuple>
 
 #include <nlohmann/json.hpp>
 
+#include "core/atomic_file.h"
 #include "eval/html_page.h"
 
 namespace affctx::arm {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("report: cannot read " + path.string());
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  return bytes.str();
-}
 
 std::string field(const nlohmann::json& record, const char* key) {
   return record.contains(key) && record[key].is_string() ? record[key].get<std::string>() : std::string();
@@ -59,8 +51,8 @@ std::string failure_pictures(const fs::path& trials_dir) {
     const std::string caption = std::get<0>(key) + " - " + std::get<1>(key) + " - " + std::get<2>(key) + " (" +
                                 field(record, "scenario") + ", " + field(record, "row") + "): " +
                                 field(record, "message");
-    html += "<figure class=\"shot\">" +
-            eval::inline_image(read_bytes(trials_dir / field(record, "picture")), "image/jpeg", caption) +
+    const std::string picture = read_file_bytes(trials_dir / field(record, "picture"), "a trial's picture");
+    html += "<figure class=\"shot\">" + eval::inline_image(picture, "image/jpeg", caption) +
             "<figcaption>" + eval::html_escape(caption) + "</figcaption></figure>\n";
   }
   return html + "</div>\n";
@@ -73,9 +65,10 @@ eval::ReportSection trials_report_section(const fs::path& trials_dir) {
   if (!fs::exists(tables))
     throw std::runtime_error("report: " + trials_dir.string() + " is not a trials folder (no tables.md; `affctx "
                              "trials --out DIR` writes one)");
-  std::string html = eval::markdown_to_html(read_bytes(tables));
+  std::string html = eval::markdown_to_html(read_file_bytes(tables, "the trial tables"));
   if (fs::exists(trials_dir / "failures.md"))
-    html += "<h3>Failures by stage and kind</h3>\n" + eval::markdown_to_html(read_bytes(trials_dir / "failures.md"));
+    html += "<h3>Failures by stage and kind</h3>\n" +
+            eval::markdown_to_html(read_file_bytes(trials_dir / "failures.md", "the failures table"));
   html += "<h3>What the failures looked like</h3>\n" + failure_pictures(trials_dir);
   return {"trials", "Manipulation trials", html};
 }
