@@ -316,16 +316,4 @@ std::vector<std::string> plot_panels_svg(const std::vector<PlotPanel>& panels, c
   return svgs;
 }
 
-bool gnuplot_available() {
-  try {
-    PlotPanel panel;
-    panel.series.push_back({"", {0, 1}, {0, 1}});
-    ScratchDir scratch;
-    plot_panels({panel}, scratch.path / "probe.png", PlotFormat::Png, {});
-    return true;
-  } catch (const std::exception&) {
-    return false;
-  }
-}
-
 }  // namespace affctx

@@ -65,7 +65,4 @@ std::vector<std::string> plot_panels_svg(const std::vector<PlotPanel>& panels, c
 // The trailing running mean over `window` values (non-finite values skipped; NaN where the window has none).
 std::vector<double> running_mean(const std::vector<double>& values, int window);
 
-// True when a gnuplot that draws SVG and PNG (cairo) is on the PATH.
-bool gnuplot_available();
-
 }  // namespace affctx
