@@ -21,6 +21,27 @@ if(AFFCTX_NATIVE)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# Sanitizer and fuzzing builds (scripts/sanitize.sh, scripts/fuzz.sh; docs/design/hardening.md). AFFCTX_SANITIZE is
+# a -fsanitize= list ("address,undefined" or "thread") applied to every target; undefined behaviour stops the program
+# there rather than printing and going on. AFFCTX_FUZZ (clang) adds libFuzzer's coverage to every library and builds
+# the fuzz targets of tests/fuzz.
+set(AFFCTX_SANITIZE "" CACHE STRING "Instrument every target with -fsanitize=<list> (address,undefined | thread)")
+option(AFFCTX_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(AFFCTX_SANITIZE)
+  add_compile_options(-fsanitize=${AFFCTX_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${AFFCTX_SANITIZE})
+  if(AFFCTX_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+endif()
+if(AFFCTX_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "AFFCTX_FUZZ needs clang's libFuzzer: configure with CC=clang CXX=clang++ "
+                        "(Debian: clang libclang-rt-14-dev), as scripts/fuzz.sh does.")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # Each dependency comes from Debian; a missing one stops configuration with the package to install.
 macro(affctx_require found what package)
   if(NOT ${found})
@@ -46,6 +67,8 @@ find_package(PkgConfig QUIET)
 affctx_require(PkgConfig_FOUND "pkg-config" pkg-config)
 pkg_check_modules(MATIO QUIET IMPORTED_TARGET matio)
 affctx_require(MATIO_FOUND "matio" libmatio-dev)
+find_package(ZLIB QUIET)
+affctx_require(ZLIB_FOUND "zlib" zlib1g-dev)
 find_package(Ceres QUIET)
 affctx_require(Ceres_FOUND "Ceres Solver (with SuiteSparse)" "libceres-dev libsuitesparse-dev")
 find_package(yaml-cpp QUIET)
@@ -113,7 +136,7 @@ affctx_library(affctx_autograd autograd affctx_core Eigen3::Eigen OpenMP::OpenMP
 affctx_library(affctx_sim sim affctx_core Eigen3::Eigen ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 affctx_library(affctx_layers layers affctx_autograd affctx_core Eigen3::Eigen ${OpenCV_LIBS})
 affctx_library(affctx_datasets datasets affctx_autograd affctx_core ${OpenCV_LIBS} PkgConfig::MATIO HDF5::HDF5
-               Threads::Threads)
+               ZLIB::ZLIB Threads::Threads)
 affctx_library(affctx_synth synth affctx_sim affctx_datasets affctx_core ${OpenCV_LIBS})
 affctx_library(affctx_model model affctx_layers affctx_datasets affctx_autograd affctx_core ${OpenCV_LIBS} HDF5::HDF5
                protobuf::libprotobuf yaml-cpp)

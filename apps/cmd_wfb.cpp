@@ -7,14 +7,14 @@
 #include <stdexcept>
 
 #include "apps/command.h"
+#include "datasets/image_file.h"
 #include "eval/wfb.h"
 
 namespace affctx::apps {
 namespace {
 
 cv::Mat read_8bit_gray(const std::string& path, const char* what) {
-  cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (image.empty()) throw std::runtime_error(std::string(what) + " " + path + ": missing or not an image");
+  cv::Mat image = datasets::read_image_file(path, cv::IMREAD_UNCHANGED, what);
   if (image.type() != CV_8UC1) {
     throw std::runtime_error(std::string(what) + " " + path + ": expected an 8-bit single-channel image, got " +
                              std::to_string(image.channels()) + " channel(s) of depth code " +
@@ -34,8 +34,8 @@ Registration wfb_command("wfb", "weighted F-measure (Margolin et al. 2014) of on
                        ->required();
                    sub.add_option("--gt", opt->gt, "8-bit ground-truth image; non-zero = object")->required();
                    sub.callback([opt] {
-                     const cv::Mat pred = read_8bit_gray(opt->pred, "prediction");
-                     const cv::Mat gt = read_8bit_gray(opt->gt, "ground truth");
+                     const cv::Mat pred = read_8bit_gray(opt->pred, "the prediction");
+                     const cv::Mat gt = read_8bit_gray(opt->gt, "the ground truth");
                      if (pred.size() != gt.size()) {
                        throw std::runtime_error("prediction " + opt->pred + " and ground truth " + opt->gt +
                                                 " differ in size");

@@ -16,5 +16,10 @@ nlohmann::json read_json_file(const std::filesystem::path& file, const std::stri
 // A finite number; otherwise std::invalid_argument "<where>: expected a number, got <value>" or "<where>: not a
 // finite number".
 double finite_json_number(const nlohmann::json& value, const std::string& where);
+// Whether `j` is an object whose "format" is `format` (a "format" of another type is simply not it).
+bool json_format_is(const nlohmann::json& j, const std::string& format);
+// A finite number in [lo, hi] (what a float or an int field can hold, say); otherwise std::invalid_argument
+// "<where>: ..." as finite_json_number, or "<where>: <value> is outside [lo, hi]".
+double json_number_in(const nlohmann::json& value, const std::string& where, double lo, double hi);
 
 }  // namespace affctx

@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/atomic_file.h"
+#include "datasets/image_file.h"
 #include "datasets/mat_io.h"
 
 namespace affctx::datasets {
@@ -38,16 +39,12 @@ auto rethrow_as_bad_frame(const std::string& path, F&& read) {
 }
 
 cv::Mat read_colour(const std::string& path) {
-  check_exists(path);
-  cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
-  if (bgr.empty()) throw BadFrameError(path, "'" + path + "': cannot decode the colour image");
-  return bgr;
+  return rethrow_as_bad_frame(path, [&] { return read_image_file(path, cv::IMREAD_COLOR, "the colour image"); });
 }
 
 cv::Mat read_depth(const std::string& path) {
-  check_exists(path);
-  cv::Mat depth = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (depth.empty()) throw BadFrameError(path, "'" + path + "': cannot decode the depth map");
+  const cv::Mat depth =
+      rethrow_as_bad_frame(path, [&] { return read_image_file(path, cv::IMREAD_UNCHANGED, "the depth map"); });
   if (depth.type() != CV_16U) {
     throw BadFrameError(path, "'" + path + "': depth must be a single-channel 16-bit PNG, got " +
                                   std::to_string(depth.channels()) + " channel(s) of " +

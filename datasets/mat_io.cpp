@@ -1,14 +1,18 @@
 #include "datasets/mat_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 #include <matio.h>
+#include <zlib.h>
 
 #include "core/atomic_file.h"
+#include "core/input_limits.h"
 #include "datasets/hdf5_lock.h"
 
 namespace affctx::datasets {
@@ -50,15 +54,99 @@ ElementReader element_reader(matio_classes cls) {
   }
 }
 
-// Whether a .mat file is v7.3 (HDF5 inside): its 128-byte header carries version 0x0200 at byte 124, v5 has
-// 0x0100. Anything unreadable counts as v7.3, so the caller takes the HDF5 lock and lets matio report the error.
-bool is_v73_file(const std::string& path) {
+// Which of the two formats a .mat file is, from its 128-byte header: version 0x0100 at byte 124 is v5, 0x0200 is
+// v7.3, whose HDF5 superblock follows the header at byte 512. Anything else is refused here: matio would try it as
+// a v4 file and trust whatever sizes it reads.
+MatVersion header_version(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  unsigned char header[128];
-  if (!in.read(reinterpret_cast<char*>(header), sizeof(header))) return true;
-  const bool little_endian = header[126] == 'I' && header[127] == 'M';
-  const int version = little_endian ? header[124] | (header[125] << 8) : (header[124] << 8) | header[125];
-  return version != 0x0100;
+  if (!in) throw mat_error(path, "cannot open as a MATLAB .mat file (missing or unreadable)");
+  std::string header(520, '\0');
+  in.read(header.data(), static_cast<std::streamsize>(header.size()));
+  header.resize(static_cast<size_t>(in.gcount()));
+  if (header.size() < 128) throw mat_error(path, "not a MATLAB .mat file (shorter than its 128-byte header)");
+  const unsigned char* h = reinterpret_cast<const unsigned char*>(header.data());
+  const bool little_endian = h[126] == 'I' && h[127] == 'M', big_endian = h[126] == 'M' && h[127] == 'I';
+  if (!little_endian && !big_endian) throw mat_error(path, "not a MATLAB v5 or v7.3 .mat file (no endian mark)");
+  const int version = little_endian ? h[124] | (h[125] << 8) : (h[124] << 8) | h[125];
+  if (version == 0x0100) return MatVersion::kV5;
+  static const std::string kHdf5Signature("\x89HDF\r\n\x1a\n", 8);
+  if (version == 0x0200 && header.size() >= 520 && header.compare(512, 8, kHdf5Signature) == 0)
+    return MatVersion::kV73;
+  throw mat_error(path, "not a MATLAB v5 or v7.3 .mat file (header version " + std::to_string(version) +
+                            (version == 0x0200 ? ", but no HDF5 data after the header)" : ")"));
+}
+
+// A v5 data element's tag: 8 bytes (type, byte count), or 4 in the "small element" form (byte count in the upper
+// half of the first word, at most 4 bytes of data).
+struct ElementTag {
+  uint32_t type = 0, bytes = 0;
+  size_t header = 8;  // bytes the tag itself takes
+};
+
+// Reads the 32-bit word at `at` of a v5 file in the file's byte order.
+uint32_t word(const std::string& b, size_t at, bool swap) {
+  uint32_t v;
+  std::memcpy(&v, b.data() + at, 4);
+  return swap ? __builtin_bswap32(v) : v;
+}
+
+std::optional<ElementTag> element_tag(const std::string& b, size_t at, bool swap) {
+  if (at + 8 > b.size()) return std::nullopt;
+  const uint32_t first = word(b, at, swap);
+  if (first >> 16) return ElementTag{first & 0xFFFF, first >> 16, 4};
+  return ElementTag{first, word(b, at + 4, swap), 8};
+}
+
+// Checks one variable's header (the miMATRIX element at `element`): at most 32 dimensions and a 4 KB name.
+void check_v5_variable(const std::string& path, const std::string& element, bool swap) {
+  const std::optional<ElementTag> matrix = element_tag(element, 0, swap);
+  if (!matrix || matrix->type != 14) return;  // not an array: matio says what it is
+  // Array flags, then the dimensions, then the name, each element padded to 8 bytes.
+  const auto next = [](const ElementTag& t, size_t at) {
+    return at + (t.header == 4 ? 8 : 8 + (static_cast<size_t>(t.bytes) + 7) / 8 * 8);
+  };
+  const std::optional<ElementTag> flags = element_tag(element, 8, swap);
+  if (!flags) return;
+  const size_t dims_at = next(*flags, 8);
+  const std::optional<ElementTag> dims = element_tag(element, dims_at, swap);
+  if (!dims) return;
+  constexpr uint32_t kMaxDimensionBytes = 32 * 8, kMaxNameBytes = 4096;
+  if (dims->bytes > kMaxDimensionBytes)
+    throw mat_error(path, "a variable's header declares " + std::to_string(dims->bytes) +
+                              " bytes of dimensions (corrupt?)");
+  const std::optional<ElementTag> name = element_tag(element, next(*dims, dims_at), swap);
+  if (name && name->bytes > kMaxNameBytes)
+    throw mat_error(path, "a variable's header declares a name of " + std::to_string(name->bytes) +
+                              " bytes (corrupt?)");
+}
+
+// Checks every variable's header of a v5 file before matio reads them: matio allocates what a header's dimension
+// and name lengths say (gigabytes, for a damaged file of a few hundred bytes) before it finds that the file does
+// not hold them. A compressed variable's header is inflated here (its first bytes only) to be checked.
+void check_v5_headers(const std::string& path) {
+  const std::string file = read_file_bytes(path, "the .mat file");
+  const bool swap = file.size() >= 128 && file[126] == 'M' && file[127] == 'I';
+  for (size_t at = 128; at + 8 <= file.size();) {
+    const std::optional<ElementTag> top = element_tag(file, at, swap);
+    if (!top || top->header != 8 || top->bytes > file.size() - at - 8) return;  // matio reports the damage
+    if (top->type == 15) {  // miCOMPRESSED: a zlib stream holding the miMATRIX element
+      std::string inflated(512, '\0');
+      z_stream z{};
+      if (inflateInit(&z) != Z_OK) return;
+      z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(file.data() + at + 8));
+      z.avail_in = top->bytes;
+      z.next_out = reinterpret_cast<Bytef*>(inflated.data());
+      z.avail_out = static_cast<uInt>(inflated.size());
+      inflate(&z, Z_SYNC_FLUSH);
+      inflated.resize(inflated.size() - z.avail_out);
+      inflateEnd(&z);
+      check_v5_variable(path, inflated, swap);
+      at += 8 + top->bytes;
+    } else {
+      check_v5_variable(path, file.substr(at, std::min<size_t>(file.size() - at, 4096)), swap);
+      at += 8 + (static_cast<size_t>(top->bytes) + 7) / 8 * 8;
+    }
+  }
 }
 
 // Reads gt_label as `planes` CV_8U rows x cols maps from MATLAB's column-major layout: element (r, c, k) sits at
@@ -66,9 +154,21 @@ bool is_v73_file(const std::string& path) {
 std::vector<cv::Mat> read_gt_label(const std::string& path, int rows, int cols, int planes, int max_value) {
   // matio goes through the (not thread-safe) HDF5 library for a v7.3 file; v5 files are read in parallel.
   std::unique_lock<std::recursive_mutex> lock(hdf5_mutex(), std::defer_lock);
-  if (is_v73_file(path)) lock.lock();
+  if (header_version(path) == MatVersion::kV73) {
+    lock.lock();
+  } else {
+    check_v5_headers(path);
+  }
   MatFile mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
   if (!mat) throw mat_error(path, "cannot open as a MATLAB .mat file (missing or corrupt)");
+  {
+    // The header first: what it declares must fit in the file before matio allocates it.
+    const MatVar info(Mat_VarReadInfo(mat.get(), kGtLabelVariable));
+    if (!info) throw mat_error(path, std::string("has no variable '") + kGtLabelVariable + "'");
+    if (info->rank < 1 || !info->dims) throw mat_error(path, "gt_label has no dimensions");
+    check_declared_size(path, "gt_label", std::vector<uint64_t>(info->dims, info->dims + info->rank),
+                        std::max<size_t>(Mat_SizeOfClass(info->class_type), 1));
+  }
   MatVar var(Mat_VarRead(mat.get(), kGtLabelVariable));
   if (!var) throw mat_error(path, std::string("has no variable '") + kGtLabelVariable + "'");
   if (var->isComplex || var->class_type == MAT_C_SPARSE) throw mat_error(path, "gt_label is complex or sparse");
@@ -90,6 +190,9 @@ std::vector<cv::Mat> read_gt_label(const std::string& path, int rows, int cols, 
 
   std::vector<cv::Mat> maps(planes);
   const size_t plane_size = static_cast<size_t>(file_rows) * file_cols;
+  if (var->dims[0] > INT32_MAX || (rank >= 2 && var->dims[1] > INT32_MAX) ||
+      var->nbytes < plane_size * planes * Mat_SizeOfClass(var->class_type))
+    throw mat_error(path, "gt_label's data does not match its dimensions (corrupt?)");
   if (var->class_type == MAT_C_UINT8) {
     // The common case, fast: a transpose per plane and one range check.
     for (int k = 0; k < planes; ++k) {

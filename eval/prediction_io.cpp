@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -11,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "datasets/frame_io.h"
+#include "datasets/image_file.h"
 #include "core/json_file.h"
 #include "datasets/umd_format.h"
 #include "eval/protocol.h"
@@ -57,31 +59,43 @@ nlohmann::json prediction_to_json(const train::Prediction& prediction, const Pre
 }
 
 std::vector<train::PredictedObject> objects_from_json(const nlohmann::json& j, const std::string& what) {
-  if (!j.is_object() || j.value("format", "") != "affctx-detections-1")
+  if (!json_format_is(j, "affctx-detections-1"))
     throw std::runtime_error(what + ": not an affctx detections file (format affctx-detections-1)");
+  constexpr double kFloatMax = std::numeric_limits<float>::max();
   std::vector<train::PredictedObject> objects;
   try {
-    for (const auto& d : j.at("detections")) {
+    const auto& detections = j.at("detections");
+    if (!detections.is_array()) throw std::invalid_argument("\"detections\" must be a list");
+    for (size_t i = 0; i < detections.size(); ++i) {
+      const auto& d = detections[i];
+      const std::string where = "detections[" + std::to_string(i) + "]";
       train::PredictedObject object;
-      const auto box = d.at("box").get<std::vector<float>>();
-      if (box.size() != 4) throw std::runtime_error("a box needs 4 numbers");
-      object.box = {box[0], box[1], box[2], box[3]};
-      object.objectness = d.contains("objectness") ? d["objectness"].get<float>() : d.at("score").get<float>();
+      const auto& box = d.at("box");
+      if (!box.is_array() || box.size() != 4) throw std::invalid_argument(where + ".box: expected 4 numbers");
+      for (int k = 0; k < 4; ++k)
+        object.box[k] = static_cast<float>(json_number_in(box[k], where + ".box", -kFloatMax, kFloatMax));
+      const char* score_key = d.contains("objectness") ? "objectness" : "score";
+      object.objectness = static_cast<float>(json_number_in(d.at(score_key), where + "." + score_key, 0, 1));
       if (d.contains("class")) {
         const std::string name = d["class"].get<std::string>();
         object.category = datasets::category_index(name);
         if (object.category < 0)
-          throw std::runtime_error(what + ": class \"" + name + "\" is not one of the 17 UMD categories");
+          throw std::invalid_argument(where + ": class \"" + name + "\" is not one of the 17 UMD categories");
       }
       object.zoomed = d.value("zoomed", false);
       for (int a = 0; a < kNumAffordances; ++a) {
-        const auto& entry = d.at("affordances").at(std::string(affordance_keys()[a]));
-        object.pixels[a] = entry.at("pixels").get<int>();
-        object.mean_probability[a] = entry.at("mean_probability").get<float>();
+        const std::string key(affordance_keys()[a]);
+        const auto& entry = d.at("affordances").at(key);
+        const std::string at = where + ".affordances." + key;
+        object.pixels[a] = static_cast<int>(json_number_in(entry.at("pixels"), at + ".pixels", 0, INT32_MAX));
+        object.mean_probability[a] =
+            static_cast<float>(json_number_in(entry.at("mean_probability"), at + ".mean_probability", 0, 1));
       }
       objects.push_back(object);
     }
   } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(what + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
     throw std::runtime_error(what + ": " + e.what());
   }
   return objects;
@@ -94,9 +108,9 @@ train::Prediction read_prediction(const std::filesystem::path& dir, const cv::Si
   const nlohmann::json j = read_json_file(json_path, "the detections");
   train::Prediction prediction;
   prediction.objects = objects_from_json(j, json_path.string());
-  prediction.label = cv::imread(label_path.string(), cv::IMREAD_UNCHANGED);
-  if (prediction.label.empty() || prediction.label.type() != CV_8UC1)
-    throw std::runtime_error(label_path.string() + ": missing or not an 8-bit, one-channel label map");
+  prediction.label = datasets::read_image_file(label_path.string(), cv::IMREAD_UNCHANGED, "the label map");
+  if (prediction.label.type() != CV_8UC1)
+    throw std::runtime_error(label_path.string() + ": not an 8-bit, one-channel label map");
   if (prediction.label.size() != frame)
     throw std::runtime_error(label_path.string() + ": the label map is " + std::to_string(prediction.label.cols) + "x" +
                              std::to_string(prediction.label.rows) + ", the frame " + std::to_string(frame.width) +

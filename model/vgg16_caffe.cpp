@@ -6,6 +6,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <climits>
 #include <stdexcept>
 
@@ -35,8 +36,17 @@ Shape blob_shape(const caffe::BlobProto& blob, int wanted_rank) {
 Tensor blob_tensor(const std::filesystem::path& path, const std::string& name, const caffe::BlobProto& blob,
                    int wanted_rank) {
   const Shape shape = blob_shape(blob, wanted_rank);
+  // The values are in the file, so a shape that holds more than the blob has is refused before anything is
+  // allocated (a negative or overflowing dimension included).
+  const int64_t available = std::max<int64_t>(blob.data_size(), blob.double_data_size());
   int64_t count = 1;
-  for (const int64_t d : shape) count *= d;
+  for (const int64_t d : shape) {
+    if (d < 0 || (d > 0 && count > available / d)) {
+      fail(path, name + ": the blob's shape " + shape_str(shape) + " does not match its " + std::to_string(available) +
+                     " values");
+    }
+    count *= d;
+  }
   Tensor t(shape);
   if (blob.data_size() == count) {
     for (int64_t i = 0; i < count; ++i) t.data()[i] = blob.data(static_cast<int>(i));

@@ -7,6 +7,7 @@
 
 #include <stdexcept>
 
+#include "core/input_limits.h"
 #include "datasets/hdf5_lock.h"
 #include "model/vgg16_file.h"
 #include "model/weights_io.h"
@@ -19,22 +20,25 @@ namespace {
 }
 
 // A string-array attribute, fixed-length (what h5py writes for numpy bytes arrays, as Keras does) or variable-length.
-std::vector<std::string> read_string_list(const H5::Attribute& attribute) {
+std::vector<std::string> read_string_list(const std::filesystem::path& path, const H5::Attribute& attribute) {
   // Keras writes an empty list as an empty float64 array (np.asarray([])): a layer without weights.
   if (attribute.getSpace().getSimpleExtentNpoints() == 0) return {};
   const H5::DataType type = attribute.getDataType();
-  if (type.getClass() != H5T_STRING) throw std::runtime_error("not a string attribute");
+  if (type.getClass() != H5T_STRING) fail(path, "attribute " + attribute.getName() + " is not a list of strings");
   const H5::StrType str = attribute.getStrType();
   const H5::DataSpace space = attribute.getSpace();
   const hssize_t n = space.getSimpleExtentNpoints();
   std::vector<std::string> out;
+  const std::string what = "attribute " + attribute.getName();
   if (str.isVariableStr()) {
+    check_declared_size(path, what, {static_cast<uint64_t>(n)}, sizeof(char*), false);
     std::vector<char*> raw(n);
     attribute.read(str, raw.data());
     for (char* s : raw) out.emplace_back(s ? s : "");
     H5Dvlen_reclaim(str.getId(), space.getId(), H5P_DEFAULT, raw.data());
   } else {
     const size_t len = str.getSize();
+    check_declared_size(path, what, {static_cast<uint64_t>(n)}, len, false);
     std::vector<char> raw(n * len);
     attribute.read(str, raw.data());
     for (hssize_t i = 0; i < n; ++i) {
@@ -116,11 +120,11 @@ Vgg16File read_keras_vgg16(const std::filesystem::path& path) {
       std::vector<std::string> names;
     };
     std::vector<Raw> raw;
-    for (const std::string& layer : read_string_list(file.openAttribute("layer_names"))) {
+    for (const std::string& layer : read_string_list(path, file.openAttribute("layer_names"))) {
       const H5::Group group = file.openGroup(layer);
       if (!group.attrExists("weight_names")) fail(path, "layer group " + layer + " has no attribute weight_names");
       Raw r{layer, Tensor(), Tensor(), {}};
-      for (const std::string& weight : read_string_list(group.openAttribute("weight_names"))) {
+      for (const std::string& weight : read_string_list(path, group.openAttribute("weight_names"))) {
         const std::string name = layer + "/" + weight;
         out.tensors.push_back(name);
         Tensor t = read_dataset(path, group.getId(), weight);

@@ -2,10 +2,13 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/input_limits.h"
 
 namespace affctx {
 namespace train {
@@ -75,10 +78,13 @@ void write_string_attribute(const std::filesystem::path& path, hid_t location, c
     fail(path, "cannot write attribute '" + key + "'");
 }
 
-std::string read_string_attribute(const std::filesystem::path& path, hid_t attribute, const std::string& key) {
+// A string attribute's value; nullopt for other tools' metadata (not a string, or a list of them), which is skipped.
+std::optional<std::string> read_string_attribute(const std::filesystem::path& path, hid_t attribute,
+                                                 const std::string& key) {
   H5Handle type(H5Aget_type(attribute), H5Tclose);
-  if (H5Tget_class(type.get()) != H5T_STRING) return {};  // non-string metadata written by other tools: skipped
+  if (H5Tget_class(type.get()) != H5T_STRING) return std::nullopt;
   H5Handle space(H5Aget_space(attribute), H5Sclose);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) return std::nullopt;
   if (H5Tis_variable_str(type.get()) > 0) {
     char* text = nullptr;
     H5Handle memtype(H5Tcopy(H5T_C_S1), H5Tclose);
@@ -91,6 +97,7 @@ std::string read_string_attribute(const std::filesystem::path& path, hid_t attri
     return value;
   }
   const size_t size = H5Tget_size(type.get());
+  check_declared_size(path, "attribute '" + key + "'", {1}, size, false);
   std::string buffer(size, '\0');
   if (H5Aread(attribute, type.get(), buffer.data()) < 0) fail(path, "cannot read attribute '" + key + "'");
   return buffer.substr(0, buffer.find('\0'));
@@ -133,6 +140,8 @@ Tensor read_dataset(const std::filesystem::path& path, hid_t location, const std
   H5Handle type(H5Dget_type(dataset.get()), H5Tclose);
   if (H5Tget_class(type.get()) != H5T_FLOAT && H5Tget_class(type.get()) != H5T_INTEGER)
     fail(path, "dataset '" + name + "' is not numeric");
+  check_declared_size(path, "dataset '" + name + "'", std::vector<uint64_t>(dims.begin(), dims.end()),
+                      std::max<size_t>(H5Tget_size(type.get()), sizeof(float)));
   Tensor tensor(Shape(dims.begin(), dims.end()));
   // HDF5 converts float64 (h5py's default) and integers to float32 on read.
   if (tensor.numel() > 0 &&
@@ -181,9 +190,10 @@ WeightsFile read_weights(const std::filesystem::path& path) {
                        H5Aclose);
     if (!attribute.ok()) fail(path, "cannot open attribute #" + std::to_string(i));
     const ssize_t length = H5Aget_name(attribute.get(), 0, nullptr);
+    if (length < 0) fail(path, "cannot read the name of attribute #" + std::to_string(i));
     std::string key(static_cast<size_t>(length), '\0');
     H5Aget_name(attribute.get(), key.size() + 1, key.data());
-    out.attributes[key] = read_string_attribute(path, attribute.get(), key);
+    if (auto value = read_string_attribute(path, attribute.get(), key)) out.attributes[key] = std::move(*value);
   }
   return out;
 }

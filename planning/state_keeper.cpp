@@ -96,7 +96,7 @@ void save_kept_state(const std::filesystem::path& file, const KeptState& state) 
 KeptState load_kept_state(const std::filesystem::path& file) {
   const nlohmann::json j = read_json_file(file, "the kept state");
   const std::string f = file.string();
-  if (!j.is_object() || j.value("format", "") != "affctx-kept-state-1")
+  if (!json_format_is(j, "affctx-kept-state-1"))
     throw std::runtime_error(f + ": not a kept state (format \"affctx-kept-state-1\")");
   for (const char* key : {"objects", "props", "relations"})
     if (!j.contains(key) || !j[key].is_array()) throw std::runtime_error(f + ": \"" + key + "\" must be an array");

@@ -47,8 +47,9 @@ CalibrationInput read_calibration_pairs(const std::filesystem::path& file, const
   nlohmann::json root;
   try {
     root = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    // NaN and Infinity are not JSON: a file that holds them fails here.
+  } catch (const nlohmann::json::exception& e) {
+    // NaN and Infinity are not JSON, and a number beyond a double's range is an error: a file that holds them fails
+    // here.
     throw std::invalid_argument(name + ": malformed JSON (" + e.what() + ")");
   }
   if (!root.is_object()) fail(name, "expected an object with a \"pairs\" list");

@@ -5,6 +5,8 @@
 #   1 GB): only for importing torchvision VGG-16 weights, and for the test of that route (skipped without them).
 #   --browser also installs Debian's headless Chromium (chromium-headless-shell), in which the test suite opens the
 #   report page (scripts/test.sh passes it).
+#   --clang also installs clang with its sanitizer and libFuzzer runtimes and LLVM's OpenMP (with Archer, the OpenMP
+#   support of ThreadSanitizer): scripts/sanitize.sh and scripts/fuzz.sh pass it.
 set -euo pipefail
 
 extra=()
@@ -12,6 +14,7 @@ for arg in "$@"; do
   case "$arg" in
     --python) extra+=(python3-torch python3-h5py) ;;
     --browser) extra+=(chromium-headless-shell) ;;
+    --clang) extra+=(clang libclang-rt-14-dev libomp-14-dev) ;;
     *) extra+=("$arg") ;;
   esac
 done
@@ -21,7 +24,7 @@ done
 # ninja-build and ccache: a faster first build and cached rebuilds (scripts/build.sh).
 # gnuplot-nox: the plots (loss.png, the report page's curves), drawn by gnuplot rather than by hand (core/plot.h).
 packages=(g++ make cmake pkg-config git ca-certificates ninja-build ccache gnuplot-nox
-          libeigen3-dev libopencv-dev libhdf5-dev libmatio-dev libceres-dev libsuitesparse-dev
+          libeigen3-dev libopencv-dev libhdf5-dev libmatio-dev zlib1g-dev libceres-dev libsuitesparse-dev
           libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev
           libprotobuf-dev protobuf-compiler libopenmpi-dev openmpi-bin ${extra[@]+"${extra[@]}"})
 

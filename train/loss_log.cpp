@@ -1,5 +1,6 @@
 #include "train/loss_log.h"
 
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
@@ -53,7 +54,11 @@ LossTable read_loss_log(const std::filesystem::path& path) {
       throw std::runtime_error(path.string() + ":" + std::to_string(line_number) + ": expected " +
                                std::to_string(header.size()) + " fields, got " + std::to_string(fields.size()));
     }
-    table.iterations.push_back(static_cast<int64_t>(parse_number(fields[0], path, line_number)));
+    const double iteration = parse_number(fields[0], path, line_number);
+    if (!(iteration >= 0 && iteration <= 9.0e15) || iteration != std::floor(iteration))
+      throw std::runtime_error(path.string() + ":" + std::to_string(line_number) + ": the iteration \"" + fields[0] +
+                               "\" is not a whole number of at most 15 digits");
+    table.iterations.push_back(static_cast<int64_t>(iteration));
     for (size_t t = 0; t < table.terms.size(); ++t)
       table.values[t].push_back(parse_number(fields[t + 1], path, line_number));
     table.lr.push_back(parse_number(fields[fields.size() - 2], path, line_number));

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "core/atomic_file.h"
+#include "core/json_file.h"
 
 namespace affctx::train {
 namespace {
@@ -62,7 +63,7 @@ RunRecord::RunRecord(std::filesystem::path run_dir, bool resumed)
   try {
     std::ifstream in(path_);
     const nlohmann::json earlier = nlohmann::json::parse(in);
-    if (earlier.value("format", "") != kFormat) return;
+    if (!json_format_is(earlier, kFormat)) return;
     started_ = earlier.value("started", started_);
     earlier_seconds_ = earlier.value("seconds", 0.0);
   } catch (const nlohmann::json::exception&) {

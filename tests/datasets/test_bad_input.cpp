@@ -7,6 +7,7 @@
 #include <matio.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "datasets/image_file.h"
 #include "datasets/prefetch.h"
 #include "datasets/stats.h"
 #include "synth/synth.h"
@@ -142,6 +143,50 @@ TEST(BadInput, CorruptDepth) {
   BadFixture f;
   std::ofstream(f.bowl.depth, std::ios::trunc) << "\x89PNG broken";
   f.expect_bad(f.bowl.depth, "cannot decode");
+}
+
+// PNG's chunk checksum (CRC-32 of the chunk's type and data), so that a patched header is a valid PNG.
+uint32_t png_crc(const std::string& bytes) {
+  uint32_t crc = 0xFFFFFFFFu;
+  for (const unsigned char c : bytes) {
+    crc ^= c;
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return ~crc;
+}
+
+void put_big_endian(std::string& b, size_t at, uint32_t value, int bytes) {
+  for (int i = bytes - 1; i >= 0; --i, value >>= 8) b[at + i] = static_cast<char>(value & 0xFF);
+}
+
+std::string encoded(const std::string& extension, const cv::Mat& image) {
+  std::vector<uint8_t> buffer;
+  cv::imencode(extension, image, buffer);
+  return std::string(buffer.begin(), buffer.end());
+}
+
+TEST(BadInput, ImagesWhoseHeaderDeclaresHugeSizesAreRefusedBeforeAnythingIsAllocated) {
+  BadFixture f;
+  // A valid 16-bit PNG whose header (checksum recomputed) says 40000 x 30000: 2.4 GB once decoded.
+  std::string png = encoded(".png", cv::Mat(kHeight, kWidth, CV_16U, cv::Scalar(800)));
+  ASSERT_EQ(declared_image_size(png), cv::Size(kWidth, kHeight));
+  put_big_endian(png, 16, 40000, 4);
+  put_big_endian(png, 20, 30000, 4);
+  put_big_endian(png, 29, png_crc(png.substr(12, 17)), 4);
+  ASSERT_EQ(declared_image_size(png), cv::Size(40000, 30000));
+  std::ofstream(f.bowl.depth, std::ios::binary | std::ios::trunc) << png;
+  f.expect_bad(f.bowl.depth, "declares 40000x30000 pixels");
+
+  // A JPEG whose start-of-frame says 65000 x 65000.
+  std::string jpeg = encoded(".jpg", cv::Mat(kHeight, kWidth, CV_8UC3, cv::Scalar(10, 20, 30)));
+  ASSERT_EQ(declared_image_size(jpeg), cv::Size(kWidth, kHeight));
+  const size_t sof = jpeg.find("\xFF\xC0");
+  ASSERT_NE(sof, std::string::npos);
+  put_big_endian(jpeg, sof + 5, 65000, 2);
+  put_big_endian(jpeg, sof + 7, 65000, 2);
+  std::ofstream(f.bowl.rgb, std::ios::binary | std::ios::trunc) << jpeg;
+  f.expect_bad(f.bowl.rgb, "declares 65000x65000 pixels");
+  EXPECT_EQ(declared_image_size("GIF89a"), std::nullopt);
 }
 
 TEST(BadInput, LabelWithoutGtLabel) {

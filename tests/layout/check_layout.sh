@@ -40,6 +40,7 @@ included() {
   grep -qE '^mpi\.h$' <<<"$h" && echo "MPI::MPI_C"
   grep -qE '^(hdf5\.h|H5Cpp\.h|H5[A-Za-z]*\.h)$' <<<"$h" && echo "HDF5::HDF5"
   grep -qE '^matio\.h$' <<<"$h" && echo "PkgConfig::MATIO"
+  grep -qE '^zlib\.h$' <<<"$h" && echo "ZLIB::ZLIB"
   grep -qE '^ceres/' <<<"$h" && echo "Ceres::ceres"
   grep -qE '^google/protobuf/' <<<"$h" && echo "protobuf::libprotobuf"
   # A generated protobuf header includes protobuf itself.

@@ -54,7 +54,9 @@ TEST(WeightsIo, RoundTripKeepsValuesShapesStateAndAttributes) {
   save_weights(dir / "w.h5", sample());
   const WeightsFile back = read_weights(dir / "w.h5");
   ASSERT_EQ(back.tensors.size(), 3u);
-  for (const auto& [name, tensor] : sample().tensors) {
+  for (const auto& entry : sample().tensors) {
+    const std::string& name = entry.first;
+    const Tensor& tensor = entry.second;
     auto it = std::find_if(back.tensors.begin(), back.tensors.end(), [&](const auto& e) { return e.first == name; });
     ASSERT_NE(it, back.tensors.end()) << name;
     ASSERT_EQ(it->second.shape(), tensor.shape()) << name;
@@ -107,6 +109,50 @@ TEST(WeightsIo, CorruptMissingAndTruncatedFilesNameTheFile) {
   const std::string bytes = read_text(dir / "full.h5");
   write_text(dir / "cut.h5", bytes.substr(0, bytes.size() / 2));
   EXPECT_NE(error_of<std::runtime_error>([&] { read_weights(dir / "cut.h5"); }).find("cut.h5"), std::string::npos);
+}
+
+// A chunked dataset that declares 100000 x 100000 floats (40 GB) and is never written: the file stays a few KB.
+TEST(WeightsIo, ADatasetDeclaringMoreThanTheFileCanHoldIsRefusedBeforeAllocating) {
+  TempDir dir;
+  const std::filesystem::path path = dir / "huge.h5";
+  hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  const hsize_t dims[2] = {100000, 100000}, chunk[2] = {64, 64};
+  hid_t space = H5Screate_simple(2, dims, nullptr);
+  hid_t properties = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_chunk(properties, 2, chunk);
+  hid_t dataset = H5Dcreate2(file, "backbone.conv1_1.weight", H5T_IEEE_F32LE, space, H5P_DEFAULT, properties,
+                             H5P_DEFAULT);
+  ASSERT_GE(dataset, 0);
+  H5Dclose(dataset), H5Pclose(properties), H5Sclose(space), H5Fclose(file);
+  try {
+    read_weights(path);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(path.string()), std::string::npos) << what;
+    EXPECT_NE(what.find("declares 100000x100000 values"), std::string::npos) << what;
+  }
+}
+
+// Other tools' metadata (a Keras file's layer_names: a list of fixed-length strings) is not ours: skipped, and
+// never read into a buffer sized for one string.
+TEST(WeightsIo, StringListAttributesAreSkippedNotReadIntoOneString) {
+  TempDir dir;
+  const std::filesystem::path path = dir / "w.h5";
+  save_weights(path, sample());
+  hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, 16);
+  const hsize_t n = 8;
+  hid_t space = H5Screate_simple(1, &n, nullptr);
+  const std::string names(16 * n, 'x');
+  hid_t attribute = H5Acreate2(file, "layer_names", type, space, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(H5Awrite(attribute, type, names.data()), 0);
+  H5Aclose(attribute), H5Sclose(space), H5Tclose(type), H5Fclose(file);
+  const WeightsFile read = read_weights(path);
+  EXPECT_EQ(read.attributes.count("layer_names"), 0u);
+  EXPECT_EQ(read.attributes.at("iteration"), "1200");
+  EXPECT_EQ(read.tensors.size(), 3u);
 }
 
 TEST(WeightsIo, FailedWriteLeavesTheOldFileAndNoTempFile) {
