@@ -88,13 +88,13 @@ void Progress::update(int64_t iteration, const std::vector<std::pair<std::string
     while (window.size() > static_cast<size_t>(options_.window)) window.pop_front();
   };
   push(seconds_, seconds);
-  for (const auto& [name, value] : losses) {
-    auto it = std::find_if(terms_.begin(), terms_.end(), [&](const auto& term) { return term.first == name; });
+  for (const auto& loss : losses) {
+    auto it = std::find_if(terms_.begin(), terms_.end(), [&](const auto& term) { return term.first == loss.first; });
     if (it == terms_.end()) {
-      terms_.emplace_back(name, std::deque<double>());
+      terms_.emplace_back(loss.first, std::deque<double>());
       it = terms_.end() - 1;
     }
-    push(it->second, value);
+    push(it->second, loss.second);
   }
   if (bar_) {
     const int width = 20;

@@ -248,10 +248,12 @@ ImportReport import_pretrained(const std::filesystem::path& file, const AffConte
     throw PretrainedError(file.string() + ": cannot import into this network: " + join(match.refusals, "; "));
   for (const auto& [param, value] : match.copies) copy_into_parameter(*param, *value);
 
-  for (const auto& [name, var] : params)
+  for (const auto& param : params) {
+    const std::string& name = param.first;
     if (!match.filled.count(name) && !std::any_of(report.kept.begin(), report.kept.end(),
                                                   [&](const auto& k) { return k.first == name; }))
       report.kept.emplace_back(name, "not part of VGG-16");
+  }
   for (const std::string& name : vgg.tensors)
     if (!match.used.count(name)) report.unused.push_back(name);
   add_input_notes(format, config, report);
