@@ -16,6 +16,7 @@
 #include <map>
 
 #include "layers/affcontext.h"
+#include "tests/model/h5_test_files.h"
 #include "tests/run_affctx.h"
 #include "tests/small_affcontext.h"
 #include "tests/train/temp_dir.h"
@@ -29,6 +30,8 @@ namespace affctx::train {
 namespace {
 
 namespace fs = std::filesystem;
+using affctx::testing::write_dataset;
+using affctx::testing::write_names;
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
@@ -127,35 +130,6 @@ void write_caffemodel(const fs::path& path, const Vgg& vgg, bool old_layers, boo
 }
 
 // ---- Keras ----
-
-// h5py's layout of a list of names: a 1-D array of fixed-length, NUL-padded strings.
-void write_names(H5::H5Object& where, const std::string& key, const std::vector<std::string>& names) {
-  if (names.empty()) {  // Keras: np.asarray([]) is an empty float64 array
-    const hsize_t zero = 0;
-    H5::DataSpace space(1, &zero);
-    where.createAttribute(key, H5::PredType::IEEE_F64LE, space);
-    return;
-  }
-  size_t len = 1;
-  for (const std::string& n : names) len = std::max(len, n.size());
-  H5::StrType type(H5::PredType::C_S1, len);
-  type.setStrpad(H5T_STR_NULLPAD);
-  std::vector<char> buffer(names.size() * len, '\0');
-  for (size_t i = 0; i < names.size(); ++i) std::copy(names[i].begin(), names[i].end(), buffer.begin() + i * len);
-  const hsize_t n = names.size();
-  H5::DataSpace space(1, &n);
-  where.createAttribute(key, type, space).write(type, buffer.data());
-}
-
-void write_dataset(H5::Group& group, const std::string& path, const std::vector<hsize_t>& dims,
-                   const std::vector<float>& data) {
-  H5::DataSpace space(static_cast<int>(dims.size()), dims.data());
-  H5::LinkCreatPropList links;
-  links.setCreateIntermediateGroup(true);  // "block1_conv1/kernel:0" lives in a subgroup
-  group.createDataSet(path, H5::PredType::IEEE_F32LE, space, H5::DSetCreatPropList::DEFAULT,
-                      H5::DSetAccPropList::DEFAULT, links)
-      .write(data.data(), H5::PredType::NATIVE_FLOAT);
-}
 
 // Keras's layouts from Caffe's: conv (kh, kw, in, out); dense (in, out), fc1's rows in (h, w, c) order.
 std::vector<float> keras_conv(const Tensor& w) {

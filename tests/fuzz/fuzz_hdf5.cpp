@@ -1,0 +1,18 @@
+// HDF5 files: weights and checkpoints (model/weights_io.h, model/checkpoint.h), and the ImageNet VGG-16 files of
+// Keras and of scripts/convert_torchvision_vgg16.py (model/vgg16_file.h), with the format detection that picks one.
+#include "model/checkpoint.h"
+#include "model/vgg16_file.h"
+#include "model/weights_io.h"
+#include "tests/fuzz/fuzz_input.h"
+
+AFFCTX_FUZZ_TARGET(hdf5) {
+  using namespace affctx;
+  const std::filesystem::path file = fuzz::write_input(data, size, "fuzz_weights.h5");
+  const std::string name = file.filename().string();
+  fuzz::expect_contract("read_weights", name, [&] { train::read_weights(file); });
+  fuzz::expect_contract("CheckpointDir::load", name, [&] { train::CheckpointDir::load(file); });
+  fuzz::expect_contract("detect_pretrained_format", name, [&] { train::detect_pretrained_format(file); });
+  fuzz::expect_contract("read_keras_vgg16", name, [&] { train::read_keras_vgg16(file); });
+  fuzz::expect_contract("read_torchvision_vgg16", name,
+                        [&] { train::read_torchvision_vgg16(file, {103.939, 116.779, 123.68}); });
+}
