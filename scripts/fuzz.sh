@@ -43,7 +43,7 @@ cmake --build "$build" -j "$(nproc 2>/dev/null || echo 2)" "${build_targets[@]}"
 # allocator_may_return_null=1: a C library's malloc of an impossible size (HDF5 trusting a corrupt size field asks
 # for exabytes) returns NULL, as glibc's does in a normal build, and the library reports an error; an impossible
 # `new` in our code still stops the run, and -malloc_limit_mb catches any possible allocation over 1 GiB.
-export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1:detect_stack_use_after_return=1"
+export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1:detect_stack_use_after_return=1:suppressions=$root/tests/sanitize/asan.supp"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$root/tests/sanitize/ubsan.supp"
 export LSAN_OPTIONS="suppressions=$root/tests/sanitize/lsan.supp:print_suppressions=0"
 

@@ -54,7 +54,7 @@ if [ "$mode" = address ] || [ "$mode" = all ]; then
   # allocator_may_return_null=1: a C library's malloc of an impossible size (HDF5 trusting a corrupt size field in
   # a fuzz regression asks for exabytes) returns NULL, as glibc's does in a normal build, and the library reports
   # the error; a `new` that fails in our code still stops the test.
-  export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1:strict_string_checks=1:halt_on_error=1"
+  export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1:strict_string_checks=1:halt_on_error=1:suppressions=$supp/asan.supp"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
   export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
   # Open MPI's plugins stay loaded to the end, so that what they keep is attributed to them (tests/sanitize/lsan.supp).
