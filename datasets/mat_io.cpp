@@ -128,23 +128,25 @@ void check_v5_headers(const std::string& path) {
   const bool swap = file.size() >= 128 && file[126] == 'M' && file[127] == 'I';
   for (size_t at = 128; at + 8 <= file.size();) {
     const std::optional<ElementTag> top = element_tag(file, at, swap);
-    if (!top || top->header != 8 || top->bytes > file.size() - at - 8) return;  // matio reports the damage
+    if (!top || top->header != 8) return;  // matio reports the damage
+    // A variable that claims more than the file holds is checked on what it holds (matio reads that much too).
+    const size_t bytes = std::min<size_t>(top->bytes, file.size() - at - 8);
     if (top->type == 15) {  // miCOMPRESSED: a zlib stream holding the miMATRIX element
       std::string inflated(512, '\0');
       z_stream z{};
       if (inflateInit(&z) != Z_OK) return;
       z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(file.data() + at + 8));
-      z.avail_in = top->bytes;
+      z.avail_in = static_cast<uInt>(bytes);
       z.next_out = reinterpret_cast<Bytef*>(inflated.data());
       z.avail_out = static_cast<uInt>(inflated.size());
       inflate(&z, Z_SYNC_FLUSH);
       inflated.resize(inflated.size() - z.avail_out);
       inflateEnd(&z);
       check_v5_variable(path, inflated, swap);
-      at += 8 + top->bytes;
+      at += 8 + bytes;
     } else {
       check_v5_variable(path, file.substr(at, std::min<size_t>(file.size() - at, 4096)), swap);
-      at += 8 + (static_cast<size_t>(top->bytes) + 7) / 8 * 8;
+      at += 8 + (bytes + 7) / 8 * 8;
     }
   }
 }
