@@ -1,5 +1,6 @@
 // Stop signals set the polled flag and the previous handlers come back; memory usage reads /proc.
 #include <gtest/gtest.h>
+#include <sys/mman.h>
 
 #include <csignal>
 #include <vector>
@@ -44,11 +45,18 @@ TEST(Memory, ReadsCurrentAndPeakRss) {
   EXPECT_GT(before.rss_bytes, 0);
   EXPECT_GE(before.peak_rss_bytes, before.rss_bytes);
   // Touch 64 MiB: the resident size must rise by most of it, and the peak is at least that. (Not "the peak rises":
-  // run after other tests in one process, the peak may already lie above before + 64 MiB.)
-  std::vector<char> block(64 << 20, 1);
+  // run after other tests in one process, the peak may already lie above before + 64 MiB.) Fresh pages from mmap,
+  // each written once: a malloc'd block may reuse pages already resident, and a sanitizer's memset may release
+  // shadow pages as it fills, so neither would say what this test asks.
+  constexpr size_t kBytes = size_t{64} << 20;
+  void* mapped = mmap(nullptr, kBytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  ASSERT_NE(mapped, MAP_FAILED);
+  volatile char* block = static_cast<volatile char*>(mapped);
+  for (size_t at = 0; at < kBytes; at += 4096) block[at] = 1;
   const MemoryUsage after = memory_usage();
-  EXPECT_GT(after.rss_bytes, before.rss_bytes + (32 << 20)) << int(block[123]);
+  EXPECT_GT(after.rss_bytes, before.rss_bytes + (32 << 20));
   EXPECT_GE(after.peak_rss_bytes, after.rss_bytes);
+  munmap(mapped, kBytes);
 }
 
 TEST(Memory, ParsesProcStatusText) {
