@@ -71,8 +71,9 @@ if [ "$mode" = thread ] || [ "$mode" = all ]; then
   [ -f "$archer" ] || { echo "sanitize.sh: libarcher.so not found (Debian: libomp-14-dev)" >&2; exit 1; }
   export OMP_TOOL_LIBRARIES="$archer"
   # ignore_noninstrumented_modules: no report from inside a library built without TSan (the OpenMP runtime, Open
-  # MPI, HDF5, OpenCV), whose own synchronisation TSan cannot see; a race in our code is still reported.
-  export TSAN_OPTIONS="suppressions=$supp/tsan.supp:ignore_noninstrumented_modules=1:halt_on_error=0:second_deadlock_stack=1:history_size=4"
+  # MPI, HDF5, OpenCV), whose own synchronisation TSan cannot see; a race in our code is still reported. An impossible
+  # C malloc returns NULL, as under ASan above.
+  export TSAN_OPTIONS="suppressions=$supp/tsan.supp:ignore_noninstrumented_modules=1:allocator_may_return_null=1:halt_on_error=0:second_deadlock_stack=1:history_size=4"
   run_suite "$dir" "$@" || status=1
   unset OMP_TOOL_LIBRARIES TSAN_OPTIONS
 fi
