@@ -57,12 +57,7 @@ ElementReader element_reader(matio_classes cls) {
 // Which of the two formats a .mat file is, from its 128-byte header: version 0x0100 at byte 124 is v5, 0x0200 is
 // v7.3, whose HDF5 superblock follows the header at byte 512. Anything else is refused here: matio would try it as
 // a v4 file and trust whatever sizes it reads.
-MatVersion header_version(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw mat_error(path, "cannot open as a MATLAB .mat file (missing or unreadable)");
-  std::string header(520, '\0');
-  in.read(header.data(), static_cast<std::streamsize>(header.size()));
-  header.resize(static_cast<size_t>(in.gcount()));
+MatVersion header_version(const std::string& path, const std::string& header) {
   if (header.size() < 128) throw mat_error(path, "not a MATLAB .mat file (shorter than its 128-byte header)");
   const unsigned char* h = reinterpret_cast<const unsigned char*>(header.data());
   const bool little_endian = h[126] == 'I' && h[127] == 'M', big_endian = h[126] == 'M' && h[127] == 'I';
@@ -123,8 +118,7 @@ void check_v5_variable(const std::string& path, const std::string& element, bool
 // Checks every variable's header of a v5 file before matio reads them: matio allocates what a header's dimension
 // and name lengths say (gigabytes, for a damaged file of a few hundred bytes) before it finds that the file does
 // not hold them. A compressed variable's header is inflated here (its first bytes only) to be checked.
-void check_v5_headers(const std::string& path) {
-  const std::string file = read_file_bytes(path, "the .mat file");
+void check_v5_headers(const std::string& path, const std::string& file) {
   const bool swap = file.size() >= 128 && file[126] == 'M' && file[127] == 'I';
   for (size_t at = 128; at + 8 <= file.size();) {
     const std::optional<ElementTag> top = element_tag(file, at, swap);
@@ -156,10 +150,16 @@ void check_v5_headers(const std::string& path) {
 std::vector<cv::Mat> read_gt_label(const std::string& path, int rows, int cols, int planes, int max_value) {
   // matio goes through the (not thread-safe) HDF5 library for a v7.3 file; v5 files are read in parallel.
   std::unique_lock<std::recursive_mutex> lock(hdf5_mutex(), std::defer_lock);
-  if (header_version(path) == MatVersion::kV73) {
+  std::string bytes;  // read once: the header checks below look at the file before matio reads it
+  try {
+    bytes = read_file_bytes(path, "the .mat file");
+  } catch (const std::runtime_error&) {
+    throw mat_error(path, "cannot open as a MATLAB .mat file (missing or unreadable)");
+  }
+  if (header_version(path, bytes) == MatVersion::kV73) {
     lock.lock();
   } else {
-    check_v5_headers(path);
+    check_v5_headers(path, bytes);
   }
   MatFile mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
   if (!mat) throw mat_error(path, "cannot open as a MATLAB .mat file (missing or corrupt)");
