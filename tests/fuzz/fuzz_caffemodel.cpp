@@ -5,7 +5,6 @@
 AFFCTX_FUZZ_TARGET(caffemodel) {
   using namespace affctx;
   const std::filesystem::path file = fuzz::write_input(data, size, "fuzz_vgg16.caffemodel");
-  const std::string name = file.filename().string();
-  fuzz::expect_contract("read_caffe_vgg16", name, [&] { train::read_caffe_vgg16(file); });
-  fuzz::expect_contract("detect_pretrained_format", name, [&] { train::detect_pretrained_format(file); });
+  fuzz::expect_contract_on_file("read_caffe_vgg16", file, [&] { train::read_caffe_vgg16(file); });
+  fuzz::expect_contract_on_file("detect_pretrained_format", file, [&] { train::detect_pretrained_format(file); });
 }

@@ -21,9 +21,8 @@ AFFCTX_FUZZ_TARGET(detections_json) {
     return dir;
   }();
   const std::filesystem::path file = fuzz::write_input(data, size, "prediction/detections.json");
-  const std::string name = file.filename().string();
-  fuzz::expect_contract("read_prediction", name, [&] { eval::read_prediction(prediction_dir, frame_size); });
-  fuzz::expect_contract("read_class_detections", name, [&] { arm::read_class_detections(file); });
-  fuzz::expect_contract("load_kept_state", name, [&] { arm::load_kept_state(file); });
-  fuzz::expect_contract("read_calibration_pairs", name, [&] { arm::read_calibration_pairs(file); });
+  fuzz::expect_contract_on_file("read_prediction", file, [&] { eval::read_prediction(prediction_dir, frame_size); });
+  fuzz::expect_contract_on_file("read_class_detections", file, [&] { arm::read_class_detections(file); });
+  fuzz::expect_contract_on_file("load_kept_state", file, [&] { arm::load_kept_state(file); });
+  fuzz::expect_contract_on_file("read_calibration_pairs", file, [&] { arm::read_calibration_pairs(file); });
 }

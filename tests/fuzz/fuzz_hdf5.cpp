@@ -8,11 +8,10 @@
 AFFCTX_FUZZ_TARGET(hdf5) {
   using namespace affctx;
   const std::filesystem::path file = fuzz::write_input(data, size, "fuzz_weights.h5");
-  const std::string name = file.filename().string();
-  fuzz::expect_contract("read_weights", name, [&] { train::read_weights(file); });
-  fuzz::expect_contract("CheckpointDir::load", name, [&] { train::CheckpointDir::load(file); });
-  fuzz::expect_contract("detect_pretrained_format", name, [&] { train::detect_pretrained_format(file); });
-  fuzz::expect_contract("read_keras_vgg16", name, [&] { train::read_keras_vgg16(file); });
-  fuzz::expect_contract("read_torchvision_vgg16", name,
-                        [&] { train::read_torchvision_vgg16(file, {103.939, 116.779, 123.68}); });
+  fuzz::expect_contract_on_file("read_weights", file, [&] { train::read_weights(file); });
+  fuzz::expect_contract_on_file("CheckpointDir::load", file, [&] { train::CheckpointDir::load(file); });
+  fuzz::expect_contract_on_file("detect_pretrained_format", file, [&] { train::detect_pretrained_format(file); });
+  fuzz::expect_contract_on_file("read_keras_vgg16", file, [&] { train::read_keras_vgg16(file); });
+  fuzz::expect_contract_on_file("read_torchvision_vgg16", file,
+                                [&] { train::read_torchvision_vgg16(file, {103.939, 116.779, 123.68}); });
 }

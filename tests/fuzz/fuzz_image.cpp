@@ -6,6 +6,5 @@
 AFFCTX_FUZZ_TARGET(image) {
   using namespace affctx;
   const std::filesystem::path file = fuzz::write_input(data, size, "fuzz_frame.png");
-  fuzz::expect_contract("read_rgbd", file.filename().string(),
-                        [&] { datasets::read_rgbd(file.string(), file.string()); });
+  fuzz::expect_contract_on_file("read_rgbd", file, [&] { datasets::read_rgbd(file.string(), file.string()); });
 }

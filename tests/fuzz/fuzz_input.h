@@ -20,6 +20,7 @@
 #include <fstream>
 #include <map>
 #include <string>
+#include <utility>
 
 namespace affctx::fuzz {
 
@@ -75,6 +76,13 @@ void expect_contract(const char* reader, const std::string& named, Read&& read) 
   } catch (...) {
     broken_contract(reader, "threw something that is not a std::exception");
   }
+}
+
+// expect_contract for a reader of `file`: its message must name the file (by its name; a reader may print the path
+// as it was given).
+template <class Read>
+void expect_contract_on_file(const char* reader, const std::filesystem::path& file, Read&& read) {
+  expect_contract(reader, file.filename().string(), std::forward<Read>(read));
 }
 
 using FuzzTarget = void (*)(const uint8_t* data, size_t size);

@@ -7,10 +7,11 @@
 AFFCTX_FUZZ_TARGET(mat) {
   using namespace affctx;
   const std::filesystem::path file = fuzz::write_input(data, size, "fuzz_label.mat");
-  const std::string name = file.filename().string();
-  fuzz::expect_contract("read_label_mat", name, [&] { datasets::read_label_mat(file.string()); });
-  fuzz::expect_contract("read_label_mat (any size)", name, [&] { datasets::read_label_mat(file.string(), 0, 0); });
-  fuzz::expect_contract("read_rank_mat (any size)", name, [&] { datasets::read_rank_mat(file.string(), 0, 0); });
-  fuzz::expect_contract("read_label_file", name, [&] { datasets::read_label_file(file.string()); });
-  fuzz::expect_contract("read_rank_file", name, [&] { datasets::read_rank_file(file.string()); });
+  fuzz::expect_contract_on_file("read_label_mat", file, [&] { datasets::read_label_mat(file.string()); });
+  fuzz::expect_contract_on_file("read_label_mat (any size)", file,
+                                [&] { datasets::read_label_mat(file.string(), 0, 0); });
+  fuzz::expect_contract_on_file("read_rank_mat (any size)", file,
+                                [&] { datasets::read_rank_mat(file.string(), 0, 0); });
+  fuzz::expect_contract_on_file("read_label_file", file, [&] { datasets::read_label_file(file.string()); });
+  fuzz::expect_contract_on_file("read_rank_file", file, [&] { datasets::read_rank_file(file.string()); });
 }

@@ -12,7 +12,7 @@ AFFCTX_FUZZ_TARGET(plan) {
   static const pddl::Domain tabletop = pddl::parse_domain(t::kTabletopDomain, "tabletop");
   static const pddl::Problem tidy = pddl::parse_problem(t::tabletop_problem("(in knife bowl)"), tabletop, "tidy");
   const std::filesystem::path file = fuzz::write_input(data, size, "fuzz.plan");
-  fuzz::expect_contract("read_plan + validate", file.filename().string(), [&] {
+  fuzz::expect_contract_on_file("read_plan + validate", file, [&] {
     const pddl::Plan plan = pddl::read_plan(file);
     pddl::validate(blocks, sussman, plan);
     pddl::validate(tabletop, tidy, plan);

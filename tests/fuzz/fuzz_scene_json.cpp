@@ -12,7 +12,7 @@ AFFCTX_FUZZ_TARGET(scene_json) {
   const std::filesystem::path file = fuzz::write_input(data, size, "fuzz_scene.json");
   nlohmann::json scene;
   bool parsed = false;
-  fuzz::expect_contract("read_json_file", file.filename().string(), [&] {
+  fuzz::expect_contract_on_file("read_json_file", file, [&] {
     scene = read_json_file(file, "the scene");
     parsed = true;
   });

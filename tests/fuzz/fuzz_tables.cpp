@@ -12,12 +12,12 @@
 AFFCTX_FUZZ_TARGET(tables) {
   using namespace affctx;
   const std::filesystem::path file = fuzz::write_input(data, size, "fuzz_table.csv");
-  const std::string name = file.filename().string();
-  fuzz::expect_contract("read_csv_rows", name, [&] { read_csv_rows(file, "the table"); });
-  fuzz::expect_contract("read_paper_tables", name, [&] { eval::read_paper_tables(file); });
-  fuzz::expect_contract("read_paper_manipulation", name, [&] { arm::read_paper_manipulation(file); });
-  fuzz::expect_contract("read_loss_log", name, [&] { train::read_loss_log(file); });
+  fuzz::expect_contract_on_file("read_csv_rows", file, [&] { read_csv_rows(file, "the table"); });
+  fuzz::expect_contract_on_file("read_paper_tables", file, [&] { eval::read_paper_tables(file); });
+  fuzz::expect_contract_on_file("read_paper_manipulation", file, [&] { arm::read_paper_manipulation(file); });
+  fuzz::expect_contract_on_file("read_loss_log", file, [&] { train::read_loss_log(file); });
   static const std::set<std::string> known_tools{"knife_01", "knife_02", "cup_01", "spoon_03", "mug_10"};
-  fuzz::expect_contract("read_split_file", name, [&] { datasets::read_split_file(file.string(), known_tools); });
-  fuzz::expect_contract("read_trajectory_lines", name, [&] { arm::read_trajectory_lines(file); });
+  fuzz::expect_contract_on_file("read_split_file", file,
+                                [&] { datasets::read_split_file(file.string(), known_tools); });
+  fuzz::expect_contract_on_file("read_trajectory_lines", file, [&] { arm::read_trajectory_lines(file); });
 }

@@ -8,8 +8,7 @@
 AFFCTX_FUZZ_TARGET(yaml) {
   using namespace affctx;
   const std::filesystem::path file = fuzz::write_input(data, size, "fuzz_config.yaml");
-  const std::string name = file.filename().string();
-  fuzz::expect_contract("load_experiment", name, [&] { train::load_experiment(file); });
-  fuzz::expect_contract("load_arm_model", name, [&] { arm::load_arm_model(file); });
-  fuzz::expect_contract("load_act_config", name, [&] { arm::load_act_config(file); });
+  fuzz::expect_contract_on_file("load_experiment", file, [&] { train::load_experiment(file); });
+  fuzz::expect_contract_on_file("load_arm_model", file, [&] { arm::load_arm_model(file); });
+  fuzz::expect_contract_on_file("load_act_config", file, [&] { arm::load_act_config(file); });
 }

@@ -4,25 +4,11 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
+#include "core/atomic_file.h"
 #include "tests/fuzz/fuzz_input.h"
-
-namespace {
-
-std::vector<uint8_t> file_bytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    std::fprintf(stderr, "test_fuzz: cannot read %s\n", path.c_str());
-    std::exit(2);
-  }
-  return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   const auto& targets = affctx::fuzz::replay_targets();
@@ -49,10 +35,16 @@ int main(int argc, char** argv) {
   }
   std::sort(files.begin(), files.end());
   for (const auto& file : files) {
-    const std::vector<uint8_t> bytes = file_bytes(file);
+    std::string bytes;
+    try {
+      bytes = affctx::read_file_bytes(file, "the input");
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "test_fuzz: %s\n", e.what());
+      return 2;
+    }
     std::printf("%s: %s (%zu bytes)\n", target->first.c_str(), file.c_str(), bytes.size());
     std::fflush(stdout);
-    target->second(bytes.data(), bytes.size());
+    target->second(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
   }
   std::printf("%s: %zu inputs, every one within the readers' contract\n", target->first.c_str(), files.size());
   return files.empty() ? 1 : 0;
