@@ -18,7 +18,7 @@
 #include "model/weights_io.h"
 #include "sim/tabletop.h"
 #include "sim/tabletop_json.h"
-#include "tests/model/h5_test_files.h"
+#include "tests/model/weight_file_writers.h"
 
 namespace {
 
@@ -92,17 +92,6 @@ void write_hdf5(const fs::path& dir) {
   }
 }
 
-void add_blob(caffe::BlobProto* blob, const Tensor& t, bool legacy_dims) {
-  if (legacy_dims) {
-    Shape s = t.shape();
-    while (s.size() < 4) s.insert(s.begin(), 1);
-    blob->set_num(s[0]), blob->set_channels(s[1]), blob->set_height(s[2]), blob->set_width(s[3]);
-  } else {
-    for (const int64_t d : t.shape()) blob->mutable_shape()->add_dim(d);
-  }
-  for (int64_t i = 0; i < t.numel(); ++i) blob->add_data(t.data()[i]);
-}
-
 void write_caffemodels(const fs::path& dir) {
   caffe::NetParameter current, old;
   current.set_name("VGG_ILSVRC_16_layers");
@@ -113,13 +102,13 @@ void write_caffemodels(const fs::path& dir) {
     caffe::LayerParameter* layer = current.add_layer();
     layer->set_name(name);
     layer->set_type(conv ? "Convolution" : "InnerProduct");
-    add_blob(layer->add_blobs(), weight, false);
-    add_blob(layer->add_blobs(), bias, false);
+    testing::set_blob(layer->add_blobs(), weight, false);
+    testing::set_blob(layer->add_blobs(), bias, false);
     caffe::V1LayerParameter* v1 = old.add_layers();
     v1->set_name(name);
     v1->set_type(conv ? caffe::V1LayerParameter::CONVOLUTION : caffe::V1LayerParameter::INNER_PRODUCT);
-    add_blob(v1->add_blobs(), weight, true);
-    add_blob(v1->add_blobs(), bias, true);
+    testing::set_blob(v1->add_blobs(), weight, true);
+    testing::set_blob(v1->add_blobs(), bias, true);
   }
   std::ofstream a(dir / "layer.caffemodel", std::ios::binary), b(dir / "layers_v1.caffemodel", std::ios::binary);
   if (!current.SerializeToOstream(&a) || !old.SerializeToOstream(&b)) throw std::runtime_error("cannot write caffemodels");

@@ -16,7 +16,7 @@
 #include <map>
 
 #include "layers/affcontext.h"
-#include "tests/model/h5_test_files.h"
+#include "tests/model/weight_file_writers.h"
 #include "tests/run_affctx.h"
 #include "tests/small_affcontext.h"
 #include "tests/train/temp_dir.h"
@@ -31,6 +31,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using affctx::testing::write_dataset;
+using affctx::testing::set_blob;
 using affctx::testing::write_names;
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
@@ -82,20 +83,6 @@ const std::vector<std::string> kLayerOrder = [] {
 }();
 
 // ---- Caffe ----
-
-void set_blob(caffe::BlobProto* blob, const Tensor& t, bool legacy_dims) {
-  if (legacy_dims) {  // num, channels, height, width, padded with leading 1s as VGG-16's file has them
-    Shape s = t.shape();
-    while (s.size() < 4) s.insert(s.begin(), 1);
-    blob->set_num(s[0]);
-    blob->set_channels(s[1]);
-    blob->set_height(s[2]);
-    blob->set_width(s[3]);
-  } else {
-    for (const int64_t d : t.shape()) blob->mutable_shape()->add_dim(d);
-  }
-  for (int64_t i = 0; i < t.numel(); ++i) blob->add_data(t.data()[i]);
-}
 
 // The old file (V1 `layers`, enum types, 4-D dims, non-parameter layers in between) or a new one (`layer`).
 void write_caffemodel(const fs::path& path, const Vgg& vgg, bool old_layers, bool with_top = true) {

@@ -1,5 +1,5 @@
-// Writing HDF5 files in the layouts other tools give them (h5py's lists of names, datasets in subgroups), for the
-// tests of the readers and for the fuzz corpus (tests/fuzz/make_corpus.cpp).
+// Writing weight files in the layouts other tools give them (Caffe's blobs, h5py's lists of names, datasets in
+// subgroups), for the tests of the readers and for the fuzz corpus (tests/fuzz/make_corpus.cpp).
 #pragma once
 
 #include <H5Cpp.h>
@@ -7,6 +7,9 @@
 #include <algorithm>
 #include <string>
 #include <vector>
+
+#include "autograd/tensor.h"
+#include "model/proto/caffe_weights.pb.h"
 
 namespace affctx::testing {
 
@@ -37,6 +40,22 @@ inline void write_dataset(H5::Group& group, const std::string& path, const std::
   group.createDataSet(path, H5::PredType::IEEE_F32LE, space, H5::DSetCreatPropList::DEFAULT,
                       H5::DSetAccPropList::DEFAULT, links)
       .write(data.data(), H5::PredType::NATIVE_FLOAT);
+}
+
+// A Caffe blob holding `t`: with the deprecated 4-D (num, channels, height, width), padded with leading 1s as
+// VGG-16's file has them, or with a BlobShape.
+inline void set_blob(caffe::BlobProto* blob, const Tensor& t, bool legacy_dims) {
+  if (legacy_dims) {
+    Shape s = t.shape();
+    while (s.size() < 4) s.insert(s.begin(), 1);
+    blob->set_num(s[0]);
+    blob->set_channels(s[1]);
+    blob->set_height(s[2]);
+    blob->set_width(s[3]);
+  } else {
+    for (const int64_t d : t.shape()) blob->mutable_shape()->add_dim(d);
+  }
+  for (int64_t i = 0; i < t.numel(); ++i) blob->add_data(t.data()[i]);
 }
 
 }  // namespace affctx::testing
