@@ -22,30 +22,16 @@ done
 "$root/scripts/install_deps.sh" --clang
 
 build="${AFFCTX_FUZZ_BUILD_DIR:-$root/build-fuzz}"
-configure=(-DCMAKE_BUILD_TYPE=RelWithDebInfo
-           "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -march=native" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -march=native"
-           -DAFFCTX_SANITIZE=address,undefined -DAFFCTX_FUZZ=ON -DAFFCTX_BUILD_BENCHMARKS=OFF)
-# The compiler and the generator are chosen once, when the folder is new (naming the compiler again would make
-# CMake discard the cache and rebuild everything).
-if [ ! -f "$build/CMakeCache.txt" ]; then
-  configure+=(-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++)
-  command -v ninja >/dev/null && configure+=(-G Ninja)
-fi
-if command -v ccache >/dev/null; then
-  configure+=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
-  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$root}"
-fi
-cmake -S "$root" -B "$build" "${configure[@]}" >/dev/null
 build_targets=()
 for t in "${targets[@]}"; do build_targets+=(--target "fuzz_$t"); done
-cmake --build "$build" -j "$(nproc 2>/dev/null || echo 2)" "${build_targets[@]}"
+# Through scripts/build.sh (Ninja and ccache where installed); the compiler comes from $CC/$CXX, which CMake reads
+# only when the folder is new.
+flags="-O1 -g1 -march=native"
+CC=clang CXX=clang++ AFFCTX_BUILD_DIR="$build" "$root/scripts/build.sh" "${build_targets[@]}" \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$flags" \
+  -DAFFCTX_SANITIZE=address,undefined -DAFFCTX_FUZZ=ON -DAFFCTX_BUILD_BENCHMARKS=OFF
 
-# allocator_may_return_null=1: a C library's malloc of an impossible size (HDF5 trusting a corrupt size field asks
-# for exabytes) returns NULL, as glibc's does in a normal build, and the library reports an error; an impossible
-# `new` in our code still stops the run, and -malloc_limit_mb catches any possible allocation over 1 GiB.
-export ASAN_OPTIONS="detect_leaks=1:allocator_may_return_null=1:detect_stack_use_after_return=1:suppressions=$root/tests/sanitize/asan.supp"
-export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$root/tests/sanitize/ubsan.supp"
-export LSAN_OPTIONS="suppressions=$root/tests/sanitize/lsan.supp:print_suppressions=0"
+source "$root/scripts/sanitizer_options.sh"
 
 # run_target NAME: one libFuzzer run; its log in logs/NAME.log, exit status in logs/NAME.status.
 run_target() {
