@@ -20,17 +20,21 @@ uint64_t check_declared_size(const std::filesystem::path& file, const std::strin
   std::string shape;
   for (size_t i = 0; i < dims.size(); ++i) shape += (i ? "x" : "") + std::to_string(dims[i]);
   if (dims.empty()) shape = "1";
-  for (const uint64_t d : dims)
-    if (d == 0) return 0;
+  bool empty = false;
+  for (const uint64_t d : dims) empty = empty || d == 0;
   uint64_t bytes = element_bytes;
   bool fits = true;
   for (const uint64_t d : dims) {
-    if (d != 0 && bytes > limit / d) {
+    // An empty array holds nothing, but loops still run over its other dimensions: their product must be one the
+    // file could hold (a header's 2^40 x 0 would otherwise pass).
+    const uint64_t factor = d == 0 ? 1 : d;
+    if (bytes > limit / factor) {
       fits = false;
       break;
     }
-    bytes *= d;
+    bytes *= factor;
   }
+  if (fits && empty) return 0;
   if (!fits || bytes > limit) {
     throw std::runtime_error(file.string() + ": " + what + " declares " + shape + " values of " +
                              std::to_string(element_bytes) + " bytes, more than a file of " +

@@ -20,6 +20,7 @@
 #include <hdf5.h>
 
 #include "core/atomic_file.h"
+#include "datasets/hdf5_file.h"
 #include "datasets/hdf5_lock.h"
 
 namespace affctx::datasets {
@@ -35,18 +36,6 @@ uint64_t fnv1a(const std::string& text) {
   for (unsigned char c : text) hash = (hash ^ c) * 1099511628211ull;
   return hash;
 }
-
-// HDF5 prints an error stack for every failed call; failures here are expected (probing a stale file) and
-// reported by us, so printing is off while one of these is alive.
-struct QuietHdf5 {
-  H5E_auto2_t func = nullptr;
-  void* data = nullptr;
-  QuietHdf5() {
-    H5Eget_auto2(H5E_DEFAULT, &func, &data);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  }
-  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func, data); }
-};
 
 std::string read_string_attribute(hid_t object, const char* name) {
   if (H5Aexists(object, name) <= 0) return {};
@@ -340,7 +329,7 @@ std::string source_stamp(const std::vector<std::string>& files) {
 SampleCache::SampleCache(const std::string& dir, const std::string& key, const std::vector<CacheEntry>& needed,
                          const CacheOptions& options) {
   std::unique_lock<std::recursive_mutex> lock(hdf5_mutex());
-  QuietHdf5 quiet;
+  const QuietHdf5Errors quiet;  // failures here are expected (probing a stale file)
   fs::create_directories(dir);
   char name[64];
   std::snprintf(name, sizeof(name), "umd_%016llx.h5", static_cast<unsigned long long>(fnv1a(key)));
@@ -387,7 +376,7 @@ SampleCache::~SampleCache() {
 
 std::optional<UmdSample> SampleCache::load(const std::string& id, const std::string& stamp) const {
   std::lock_guard<std::recursive_mutex> lock(hdf5_mutex());
-  QuietHdf5 quiet;
+  const QuietHdf5Errors quiet;  // failures here are expected (probing a stale file)
   if (H5Lexists(file_, id.c_str(), H5P_DEFAULT) <= 0) return std::nullopt;
   const hid_t group = H5Gopen2(file_, id.c_str(), H5P_DEFAULT);
   if (group < 0) return std::nullopt;

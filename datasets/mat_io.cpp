@@ -6,6 +6,7 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <set>
 #include <stdexcept>
 
 #include <matio.h>
@@ -13,6 +14,7 @@
 
 #include "core/atomic_file.h"
 #include "core/input_limits.h"
+#include "datasets/hdf5_file.h"
 #include "datasets/hdf5_lock.h"
 
 namespace affctx::datasets {
@@ -145,45 +147,126 @@ void check_v5_headers(const std::string& path, const std::string& file) {
   }
 }
 
-// Reads gt_label as `planes` CV_8U rows x cols maps from MATLAB's column-major layout: element (r, c, k) sits at
-// r + c*rows + k*rows*cols. Values must be integers in [0, max_value].
+// gt_label as either reader found it: MATLAB's elements in column-major order (element (r, c, k) at
+// r + c*dims[0] + k*dims[0]*dims[1]), their class, and MATLAB's dimensions.
+struct LabelArray {
+  const void* data = nullptr;
+  size_t nbytes = 0;
+  matio_classes cls = MAT_C_EMPTY;
+  std::vector<size_t> dims;
+};
+
+// The MATLAB class a v7.3 variable was saved from (its attribute MATLAB_class: "double", "uint8", "char", "cell",
+// ...), or "" when the attribute is absent or not a short fixed-length string.
+std::string matlab_class(hid_t variable) {
+  if (H5Aexists(variable, "MATLAB_class") <= 0) return "";
+  const H5Handle attribute(H5Aopen(variable, "MATLAB_class", H5P_DEFAULT), H5Aclose);
+  const H5Handle type(attribute.ok() ? H5Aget_type(attribute.get()) : -1, H5Tclose);
+  if (!type.ok() || H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) != 0) return "";
+  const size_t size = H5Tget_size(type.get());
+  if (size == 0 || size > 64) return "";
+  std::string value(size, '\0');
+  const H5Handle memory_type(H5Tcopy(H5T_C_S1), H5Tclose);
+  if (H5Tset_size(memory_type.get(), size) < 0 || H5Aread(attribute.get(), memory_type.get(), value.data()) < 0)
+    return "";
+  value.resize(std::strlen(value.c_str()));
+  return value;
+}
+
+// A v7.3 file is HDF5 after its 512-byte header. A variable is a dataset whose dimensions are MATLAB's reversed
+// (HDF5 is row-major), so its bytes are MATLAB's column-major elements as they stand. Read here rather than by
+// matio, through datasets/hdf5_file.h's driver: matio opens the file with HDF5's standard driver, which crashes on
+// some damaged files. `storage` receives the elements: uint8 as stored, any other numeric class as double.
+LabelArray read_v73_label(const std::string& path, std::vector<unsigned char>& storage) {
+  std::lock_guard<std::recursive_mutex> lock(hdf5_mutex());
+  const QuietHdf5Errors quiet;  // the errors below name the file
+  const H5Handle file(open_hdf5_read_only(path), H5Fclose);
+  if (!file.ok()) throw mat_error(path, "cannot open as a MATLAB v7.3 .mat file (its HDF5 part is corrupt)");
+  H5O_info_t info;
+  if (H5Lexists(file.get(), kGtLabelVariable, H5P_DEFAULT) <= 0 ||
+      H5Oget_info_by_name(file.get(), kGtLabelVariable, &info, H5P_DEFAULT) < 0)
+    throw mat_error(path, std::string("has no variable '") + kGtLabelVariable + "'");
+  // A struct, cell or sparse array is a group or holds references; a complex one is a compound type.
+  if (info.type != H5O_TYPE_DATASET) throw mat_error(path, "gt_label is not a numeric array (a struct, cell or sparse)");
+  const H5Handle dataset(H5Dopen2(file.get(), kGtLabelVariable, H5P_DEFAULT), H5Dclose);
+  if (!dataset.ok()) throw mat_error(path, "cannot read gt_label's header (corrupt?)");
+  static const std::set<std::string> kNumericClasses = {"double", "single", "int8",   "uint8",  "int16",  "uint16",
+                                                         "int32",  "uint32", "int64", "uint64", "logical", ""};
+  const std::string cls = matlab_class(dataset.get());
+  if (!kNumericClasses.count(cls)) throw mat_error(path, "gt_label is not a numeric array (MATLAB class " + cls + ")");
+  const H5Handle type(H5Dget_type(dataset.get()), H5Tclose);
+  const H5Handle space(H5Dget_space(dataset.get()), H5Sclose);
+  if (!type.ok() || !space.ok()) throw mat_error(path, "cannot read gt_label's header (corrupt?)");
+  const H5T_class_t type_class = H5Tget_class(type.get());
+  if (type_class == H5T_COMPOUND) throw mat_error(path, "gt_label is complex or sparse");
+  if (type_class != H5T_INTEGER && type_class != H5T_FLOAT) throw mat_error(path, "gt_label is not a numeric array");
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 1 || rank > 32) throw mat_error(path, "gt_label has no dimensions");
+  std::vector<hsize_t> hdf5_dims(static_cast<size_t>(rank));
+  H5Sget_simple_extent_dims(space.get(), hdf5_dims.data(), nullptr);
+  const size_t stored_size = std::max<size_t>(H5Tget_size(type.get()), 1);
+  check_declared_size(path, "gt_label", std::vector<uint64_t>(hdf5_dims.begin(), hdf5_dims.end()), stored_size);
+
+  LabelArray array;
+  array.dims.assign(hdf5_dims.rbegin(), hdf5_dims.rend());
+  size_t count = 1;
+  for (const hsize_t d : hdf5_dims) count *= static_cast<size_t>(d);
+  const bool as_uint8 = type_class == H5T_INTEGER && stored_size == 1 && H5Tget_sign(type.get()) == H5T_SGN_NONE;
+  array.cls = as_uint8 ? MAT_C_UINT8 : MAT_C_DOUBLE;
+  array.nbytes = count * (as_uint8 ? 1 : sizeof(double));
+  storage.resize(array.nbytes);
+  // HDF5 converts any integer or float class to double exactly (64-bit integers above 2^53 excepted, and those
+  // are far outside the labels' range, which the caller checks).
+  if (count > 0 && H5Dread(dataset.get(), as_uint8 ? H5T_NATIVE_UINT8 : H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL,
+                           H5P_DEFAULT, storage.data()) < 0)
+    throw mat_error(path, "cannot read gt_label's data (truncated or corrupt?)");
+  array.data = storage.data();
+  return array;
+}
+
+// Reads gt_label as `planes` CV_8U rows x cols maps. Values must be integers in [0, max_value].
 std::vector<cv::Mat> read_gt_label(const std::string& path, int rows, int cols, int planes, int max_value) {
-  // matio goes through the (not thread-safe) HDF5 library for a v7.3 file; v5 files are read in parallel.
-  std::unique_lock<std::recursive_mutex> lock(hdf5_mutex(), std::defer_lock);
   std::string bytes;  // read once: the header checks below look at the file before matio reads it
   try {
     bytes = read_file_bytes(path, "the .mat file");
   } catch (const std::runtime_error&) {
     throw mat_error(path, "cannot open as a MATLAB .mat file (missing or unreadable)");
   }
+  std::vector<unsigned char> v73_storage;
+  LabelArray array;
+  MatFile mat;
+  MatVar var;
   if (header_version(path, bytes) == MatVersion::kV73) {
-    lock.lock();
+    array = read_v73_label(path, v73_storage);
   } else {
     check_v5_headers(path, bytes);
+    mat.reset(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
+    if (!mat) throw mat_error(path, "cannot open as a MATLAB .mat file (missing or corrupt)");
+    {
+      // The header first: what it declares must fit in the file before matio allocates it.
+      const MatVar info(Mat_VarReadInfo(mat.get(), kGtLabelVariable));
+      if (!info) throw mat_error(path, std::string("has no variable '") + kGtLabelVariable + "'");
+      if (info->rank < 1 || !info->dims) throw mat_error(path, "gt_label has no dimensions");
+      check_declared_size(path, "gt_label", std::vector<uint64_t>(info->dims, info->dims + info->rank),
+                          std::max<size_t>(Mat_SizeOfClass(info->class_type), 1));
+    }
+    var.reset(Mat_VarRead(mat.get(), kGtLabelVariable));
+    if (!var) throw mat_error(path, std::string("has no variable '") + kGtLabelVariable + "'");
+    if (var->isComplex || var->class_type == MAT_C_SPARSE) throw mat_error(path, "gt_label is complex or sparse");
+    if (var->rank < 1 || !var->dims) throw mat_error(path, "gt_label has no dimensions");
+    array = LabelArray{var->data, var->nbytes, var->class_type, std::vector<size_t>(var->dims, var->dims + var->rank)};
   }
-  MatFile mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
-  if (!mat) throw mat_error(path, "cannot open as a MATLAB .mat file (missing or corrupt)");
-  {
-    // The header first: what it declares must fit in the file before matio allocates it.
-    const MatVar info(Mat_VarReadInfo(mat.get(), kGtLabelVariable));
-    if (!info) throw mat_error(path, std::string("has no variable '") + kGtLabelVariable + "'");
-    if (info->rank < 1 || !info->dims) throw mat_error(path, "gt_label has no dimensions");
-    check_declared_size(path, "gt_label", std::vector<uint64_t>(info->dims, info->dims + info->rank),
-                        std::max<size_t>(Mat_SizeOfClass(info->class_type), 1));
-  }
-  MatVar var(Mat_VarRead(mat.get(), kGtLabelVariable));
-  if (!var) throw mat_error(path, std::string("has no variable '") + kGtLabelVariable + "'");
-  if (var->isComplex || var->class_type == MAT_C_SPARSE) throw mat_error(path, "gt_label is complex or sparse");
-  const ElementReader read = element_reader(var->class_type);
-  if (!read || !var->data) throw mat_error(path, "gt_label is not a numeric array");
+  const ElementReader read = element_reader(array.cls);
+  if (!read || !array.data) throw mat_error(path, "gt_label is not a numeric array");
 
-  const int rank = var->rank;
-  const bool rank_ok = planes == 1 ? rank == 2 : (rank == 3 && static_cast<int>(var->dims[2]) == planes);
-  const int file_rows = static_cast<int>(var->dims[0]);
-  const int file_cols = rank >= 2 ? static_cast<int>(var->dims[1]) : 1;
+  const std::vector<size_t>& dims = array.dims;
+  const int rank = static_cast<int>(dims.size());
+  const bool rank_ok = planes == 1 ? rank == 2 : (rank == 3 && dims[2] == static_cast<size_t>(planes));
+  const int file_rows = static_cast<int>(dims[0]);
+  const int file_cols = rank >= 2 ? static_cast<int>(dims[1]) : 1;
   if (!rank_ok || (rows > 0 && file_rows != rows) || (cols > 0 && file_cols != cols)) {
     std::string got;
-    for (int d = 0; d < rank; ++d) got += (d ? "x" : "") + std::to_string(var->dims[d]);
+    for (int d = 0; d < rank; ++d) got += (d ? "x" : "") + std::to_string(dims[d]);
     const std::string want = (rows > 0 ? std::to_string(rows) : std::string("H")) + "x" +
                              (cols > 0 ? std::to_string(cols) : std::string("W")) +
                              (planes > 1 ? "x" + std::to_string(planes) : std::string());
@@ -192,13 +275,14 @@ std::vector<cv::Mat> read_gt_label(const std::string& path, int rows, int cols, 
 
   std::vector<cv::Mat> maps(planes);
   const size_t plane_size = static_cast<size_t>(file_rows) * file_cols;
-  if (var->dims[0] > INT32_MAX || (rank >= 2 && var->dims[1] > INT32_MAX) ||
-      var->nbytes < plane_size * planes * Mat_SizeOfClass(var->class_type))
+  if (dims[0] > INT32_MAX || (rank >= 2 && dims[1] > INT32_MAX) ||
+      array.nbytes < plane_size * planes * Mat_SizeOfClass(array.cls))
     throw mat_error(path, "gt_label's data does not match its dimensions (corrupt?)");
-  if (var->class_type == MAT_C_UINT8) {
+  if (array.cls == MAT_C_UINT8) {
     // The common case, fast: a transpose per plane and one range check.
     for (int k = 0; k < planes; ++k) {
-      const cv::Mat column_major(file_cols, file_rows, CV_8U, static_cast<uint8_t*>(var->data) + k * plane_size);
+      const cv::Mat column_major(file_cols, file_rows, CV_8U,
+                                 const_cast<uint8_t*>(static_cast<const uint8_t*>(array.data)) + k * plane_size);
       cv::transpose(column_major, maps[k]);
       double max_found = 0;
       cv::Point where;
@@ -216,7 +300,7 @@ std::vector<cv::Mat> read_gt_label(const std::string& path, int rows, int cols, 
     maps[k].create(file_rows, file_cols, CV_8U);
     for (int c = 0; c < file_cols; ++c) {
       for (int r = 0; r < file_rows; ++r) {
-        const double v = read(var->data, static_cast<size_t>(r) + static_cast<size_t>(c) * file_rows + k * plane_size);
+        const double v = read(array.data, static_cast<size_t>(r) + static_cast<size_t>(c) * file_rows + k * plane_size);
         if (!(v >= 0 && v <= max_value) || v != std::floor(v)) {
           throw mat_error(path, "gt_label(" + std::to_string(r + 1) + "," + std::to_string(c + 1) +
                                     (planes > 1 ? "," + std::to_string(k + 1) : std::string()) + ") = " +

@@ -1,4 +1,5 @@
-// MATLAB .mat files of the UMD dataset, read and written with matio (v5 and the HDF5-based v7.3 alike).
+// MATLAB .mat files of the UMD dataset: v5 read and written with matio, the HDF5-based v7.3 written with matio and
+// read through HDF5 directly (datasets/hdf5_file.h).
 // label.mat holds gt_label, uint8 480x640 with values 0..7; label_rank.mat holds gt_label, 480x640x7 ranks
 // (0 = absent, 1 = top). MATLAB stores arrays column-major; these functions hand back row-major cv::Mat.
 #pragma once

@@ -3,6 +3,7 @@
 
 #include <stdexcept>
 
+#include "datasets/hdf5_file.h"
 #include "datasets/hdf5_lock.h"
 #include "model/vgg16_file.h"
 
@@ -51,7 +52,10 @@ PretrainedFormat detect_pretrained_format(const std::filesystem::path& path) {
   }
   if (!hdf5) return PretrainedFormat::kCaffe;
   try {
-    const H5::H5File file(path.string(), H5F_ACC_RDONLY);
+    const hid_t id = datasets::open_hdf5_read_only(path.string());
+    if (id < 0) throw std::runtime_error(path.string() + ": cannot open as HDF5 (corrupt or truncated?)");
+    const H5::H5File file(id);
+    H5Fclose(id);  // `file` holds its own reference
     if (file.attrExists("layer_names")) return PretrainedFormat::kKeras;
     if (file.attrExists("affctx_source")) return PretrainedFormat::kTorchvision;
     if (file.attrExists("format_version")) return PretrainedFormat::kAffctx;

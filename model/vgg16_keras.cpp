@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "core/input_limits.h"
+#include "datasets/hdf5_file.h"
 #include "datasets/hdf5_lock.h"
 #include "model/vgg16_file.h"
 #include "model/weights_io.h"
@@ -110,7 +111,10 @@ Vgg16File read_keras_vgg16(const std::filesystem::path& path) {
   out.format = PretrainedFormat::kKeras;
   out.path = path;
   try {
-    const H5::H5File file(path.string(), H5F_ACC_RDONLY);
+    const hid_t id = datasets::open_hdf5_read_only(path.string());
+    if (id < 0) fail(path, "cannot open as HDF5 (corrupt or truncated?)");
+    const H5::H5File file(id);
+    H5Fclose(id);  // `file` holds its own reference
     if (!file.attrExists("layer_names"))
       fail(path, "no root attribute layer_names: not a Keras weights file (a whole saved model keeps its weights "
                  "under /model_weights; save_weights() writes the layout read here)");

@@ -9,33 +9,16 @@
 
 #include "core/atomic_file.h"
 #include "core/input_limits.h"
+#include "datasets/hdf5_file.h"
+#include "datasets/hdf5_lock.h"
 
 namespace affctx {
 namespace train {
 namespace {
 
+using datasets::H5Handle;
+
 constexpr const char* kOptimizerGroup = "optimizer";
-
-// Owns one HDF5 identifier and closes it with the matching H5?close.
-class H5Handle {
- public:
-  using Closer = herr_t (*)(hid_t);
-  H5Handle(hid_t id, Closer close) : id_(id), close_(close) {}
-  ~H5Handle() {
-    if (id_ >= 0) close_(id_);
-  }
-  H5Handle(const H5Handle&) = delete;
-  H5Handle& operator=(const H5Handle&) = delete;
-  hid_t get() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_;
-  Closer close_;
-};
-
-// HDF5 prints its own error stack to stderr by default; our exceptions say what went wrong instead.
-void silence_hdf5_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& what) {
   throw std::runtime_error(path.string() + ": " + what);
@@ -151,7 +134,8 @@ Tensor read_dataset(const std::filesystem::path& path, hid_t location, const std
 }
 
 void save_weights(const std::filesystem::path& path, const WeightsFile& contents) {
-  silence_hdf5_errors();
+  std::lock_guard<std::recursive_mutex> lock(datasets::hdf5_mutex());
+  const datasets::QuietHdf5Errors quiet;  // our exceptions say what went wrong
   for (const auto& [name, tensor] : contents.tensors) check_name(path, name);
   for (const auto& [name, tensor] : contents.optimizer) check_name(path, name);
   write_atomically(path, [&](const std::filesystem::path& temp) {
@@ -171,10 +155,11 @@ void save_weights(const std::filesystem::path& path, const WeightsFile& contents
 }
 
 WeightsFile read_weights(const std::filesystem::path& path) {
-  silence_hdf5_errors();
+  std::lock_guard<std::recursive_mutex> lock(datasets::hdf5_mutex());
+  const datasets::QuietHdf5Errors quiet;  // our exceptions say what went wrong
   if (!std::filesystem::exists(path)) fail(path, "no such file");
   if (H5Fis_hdf5(path.c_str()) <= 0) fail(path, "not an HDF5 file (corrupt or truncated?)");
-  H5Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  H5Handle file(datasets::open_hdf5_read_only(path.string()), H5Fclose);
   if (!file.ok()) fail(path, "cannot open as HDF5 (corrupt or truncated?)");
   WeightsFile out;
   out.tensors = read_group(path, file.get());

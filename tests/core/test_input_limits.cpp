@@ -22,7 +22,10 @@ TEST(InputLimits, WhatAFileDeclaresMustFitInWhatItCanHold) {
   EXPECT_EQ(max_decodable_bytes(std::numeric_limits<uint64_t>::max()), std::numeric_limits<uint64_t>::max());
   // Compressed data may expand up to deflate's ratio; data stored as it is must be in the file.
   EXPECT_EQ(check_declared_size(file, "x", {480, 640}, 1), 480u * 640u);
-  EXPECT_EQ(check_declared_size(file, "x", {10, 0, 1u << 30}, 8), 0u);  // empty whatever the other sizes
+  EXPECT_EQ(check_declared_size(file, "x", {10, 0, 100}, 8), 0u);  // empty
+  // Empty too, but loops over the other dimensions would run 10 x 2^30 times: refused as if the 0 were a 1.
+  EXPECT_NE(error_of<std::runtime_error>([&] { check_declared_size(file, "x", {10, 0, 1u << 30}, 8); }).find("10x0x1073741824"),
+            std::string::npos);
   EXPECT_EQ(check_declared_size(file, "x", {250}, 4, false), 1000u);
   const std::string too_big =
       error_of<std::runtime_error>([&] { check_declared_size(file, "dataset 'w'", {100000, 100000}, 4); });

@@ -92,8 +92,9 @@ std::string error_of(F&& f) {
   return "";
 }
 
-TEST(MatIo, BadFilesAreErrorsNamingTheFile) {
+TEST_P(MatFixture, BadFilesAreErrorsNamingTheFile) {
   TempDir dir;
+  const mat_ft version = GetParam();
   const std::string missing = dir / "missing.mat";
   EXPECT_NE(error_of([&] { read_label_mat(missing, 2, 2); }).find(missing), std::string::npos);
 
@@ -102,29 +103,46 @@ TEST(MatIo, BadFilesAreErrorsNamingTheFile) {
   EXPECT_NE(error_of([&] { read_label_mat(corrupt, 2, 2); }).find(corrupt), std::string::npos);
 
   const std::string other_name = dir / "other.mat";
-  write_fixture<uint8_t>(other_name, MAT_FT_MAT5, "labels", MAT_C_UINT8, MAT_T_UINT8, {2, 2}, {0, 1, 2, 3});
+  write_fixture<uint8_t>(other_name, version, "labels", MAT_C_UINT8, MAT_T_UINT8, {2, 2}, {0, 1, 2, 3});
   const std::string no_var = error_of([&] { read_label_mat(other_name, 2, 2); });
   EXPECT_NE(no_var.find(other_name), std::string::npos);
   EXPECT_NE(no_var.find("gt_label"), std::string::npos);
 
   const std::string wrong_size = dir / "size.mat";
-  write_fixture<uint8_t>(wrong_size, MAT_FT_MAT5, "gt_label", MAT_C_UINT8, MAT_T_UINT8, {2, 2}, {0, 1, 2, 3});
+  write_fixture<uint8_t>(wrong_size, version, "gt_label", MAT_C_UINT8, MAT_T_UINT8, {2, 2}, {0, 1, 2, 3});
   const std::string size_error = error_of([&] { read_label_mat(wrong_size, 480, 640); });
   EXPECT_NE(size_error.find(wrong_size), std::string::npos);
   EXPECT_NE(size_error.find("480x640"), std::string::npos);
   EXPECT_NE(error_of([&] { read_rank_mat(wrong_size, 2, 2); }).find("x7"), std::string::npos);
 
   const std::string fraction = dir / "fraction.mat";
-  write_fixture<double>(fraction, MAT_FT_MAT5, "gt_label", MAT_C_DOUBLE, MAT_T_DOUBLE, {2, 2}, {0, 1.5, 2, 3});
+  write_fixture<double>(fraction, version, "gt_label", MAT_C_DOUBLE, MAT_T_DOUBLE, {2, 2}, {0, 1.5, 2, 3});
   EXPECT_NE(error_of([&] { read_label_mat(fraction, 2, 2); }).find("not an integer"), std::string::npos);
 
   const std::string out_of_range = dir / "range.mat";
-  write_fixture<uint8_t>(out_of_range, MAT_FT_MAT5, "gt_label", MAT_C_UINT8, MAT_T_UINT8, {2, 2}, {0, 1, 9, 3});
+  write_fixture<uint8_t>(out_of_range, version, "gt_label", MAT_C_UINT8, MAT_T_UINT8, {2, 2}, {0, 1, 9, 3});
   EXPECT_NE(error_of([&] { read_label_mat(out_of_range, 2, 2); }).find("0..7"), std::string::npos);
 
   const std::string text = dir / "text.mat";
-  write_fixture<char>(text, MAT_FT_MAT5, "gt_label", MAT_C_CHAR, MAT_T_UINT8, {1, 4}, {'a', 'b', 'c', 'd'});
+  write_fixture<char>(text, version, "gt_label", MAT_C_CHAR, MAT_T_UINT8, {1, 4}, {'a', 'b', 'c', 'd'});
   EXPECT_NE(error_of([&] { read_label_mat(text, 1, 4); }).find("numeric"), std::string::npos);
+
+  const std::string complex = dir / "complex.mat";
+  {
+    std::vector<double> re{0, 1, 2, 3}, im{0, 0, 0, 1};
+    mat_complex_split_t z{re.data(), im.data()};
+    size_t dims[2] = {2, 2};
+    mat_t* mat = Mat_CreateVer(complex.c_str(), nullptr, version);
+    ASSERT_NE(mat, nullptr);
+    matvar_t* var = Mat_VarCreate("gt_label", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, &z, MAT_F_COMPLEX);
+    ASSERT_NE(var, nullptr);
+    ASSERT_EQ(Mat_VarWrite(mat, var, MAT_COMPRESSION_NONE), 0);
+    Mat_VarFree(var);
+    Mat_Close(mat);
+  }
+  const std::string complex_error = error_of([&] { read_label_mat(complex, 2, 2); });
+  EXPECT_NE(complex_error.find(complex), std::string::npos);
+  EXPECT_NE(complex_error.find("complex"), std::string::npos) << complex_error;
 }
 
 }  // namespace
