@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <regex>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -168,9 +170,12 @@ TEST(PlanCommand, TwoPhasesOnATabletopThroughTheKeptState) {
   fs::remove_all(dir);
 }
 
-// The paper's second compound task: the trowel, not the spoon, scoops the beans. On this table the grasp the
-// geometry gives reaches the trowel but not the beans with it; the same grasp turned half a turn does both, and the
-// execution finds it (it plans the whole plan's motions for each combination of turns before running any).
+// The paper's second compound task: the trowel, not the spoon, scoops the beans. On the table the GCC build draws
+// for seed 11 (beans at (-0.067, 0.303)), the grasp the geometry gives reaches the trowel but not the beans with it;
+// the same grasp turned half a turn does both, and the execution finds it (it plans the whole plan's motions for
+// each combination of turns before running any). Another compiler may draw another table for the same seed (it
+// contracts a*b+c into one rounding elsewhere, and one placement test flips), so the beans' position is read from
+// what `tabletop` printed.
 TEST(PlanCommand, ScoopsTheBeansWithTheTrowelOnATabletop) {
   const fs::path dir = fs::temp_directory_path() / ("affctx_plan_" + std::to_string(::getpid()) + "_scoop");
   fs::remove_all(dir);
@@ -178,11 +183,16 @@ TEST(PlanCommand, ScoopsTheBeansWithTheTrowelOnATabletop) {
       "tabletop --seed 11 --elevation 55 --distance 0.8 --truth --objects trowel,spoon --props beans --name t --out " +
       dir.string());
   ASSERT_EQ(scene.exit_code, 0) << scene.output;
-  ASSERT_NE(scene.output.find("scoop target (-0.067, 0.303, 0.029) m"), std::string::npos) << scene.output;
-  // The base stands 0.5 m behind the table's centre (act.world_from_base): the beans at (0.433, 0.303, 0.029).
+  std::smatch target;
+  ASSERT_TRUE(std::regex_search(scene.output, target,
+                                std::regex(R"(scoop target \((-?[0-9.]+), (-?[0-9.]+), (-?[0-9.]+)\) m)")))
+      << scene.output;
+  // The base stands 0.5 m behind the table's centre (act.world_from_base).
+  std::ostringstream beans;
+  beans << std::stod(target[1]) + 0.5 << "," << target[2] << "," << target[3];
   const testing::Outcome r = testing::run_affctx(
       "plan --inference " + (dir / "t_truth").string() + " --detections " + (dir / "t_classes.json").string() +
-      " --rgb " + (dir / "t_rgb.jpg").string() + " --goal \"scoop beans trowel\" --beans 0.433,0.303,0.029" +
+      " --rgb " + (dir / "t_rgb.jpg").string() + " --goal \"scoop beans trowel\" --beans " + beans.str() +
       " --execute sim --out " + (dir / "plan").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("(pick trowel)\n  (scoop-with trowel beans)\ncost 2"), std::string::npos) << r.output;

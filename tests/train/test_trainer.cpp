@@ -403,7 +403,7 @@ TEST(Trainer, SigtermWritesACheckpointAndReturnsThenResumeContinues) {
   EXPECT_TRUE(fs::exists(ex.output_dir / "weights.h5"));
 }
 
-// Resident memory after iteration 50 and after iteration 500 agree within 5%: no tensor, graph node or prefetched
+// Resident memory after iteration 500 is at most 5% above that after iteration 50: no tensor, graph node or prefetched
 // sample outlives its iteration (the tiny set's 16-image epochs also restart the prefetcher 30 times). Both readings
 // follow a checkpoint (every 25 iterations), so the one-time allocations of HDF5 and of the loss plot are in both;
 // the allocator is tuned as affctx's main() tunes it.
@@ -427,7 +427,9 @@ TEST(Trainer, ResidentMemoryStaysFlatFromIteration50To500) {
   const double change = static_cast<double>(rss_500 - rss_50) / static_cast<double>(rss_50);
   std::cout << "memory: RSS " << rss_50 / 1024 << " KiB after iteration 50, " << rss_500 / 1024
             << " KiB after 500 (" << 100 * change << "%), 500 iterations in " << seconds << " s\n";
-  EXPECT_LT(std::abs(change), 0.05);
+  // A leak shows as growth. Memory may also fall (ThreadSanitizer's allocator, which replaces glibc's and ignores
+  // tune_allocator_for_training, gave back 5% of it between the two readings): that is no leak.
+  EXPECT_LT(change, 0.05);
 }
 
 }  // namespace
