@@ -60,22 +60,17 @@ herr_t set_eoa(H5FD_t* file, H5FD_mem_t /*type*/, haddr_t addr) {
 
 haddr_t get_eof(const H5FD_t* file, H5FD_mem_t /*type*/) { return as_file(file)->eof; }
 
-// HDF5 has checked that [addr, addr + size) lies below the end of its address space. Bytes past the end of the
-// file read as zeros, as the sec2 driver reads them.
+// HDF5 has checked that [addr, addr + size) lies below the end of its address space, which a damaged superblock can
+// put anywhere. A file opened for reading holds all its metadata and data, so a read past its end is damage: an
+// error here, not the zeros the sec2 driver fills in (which, for a size field read as 4 GB, meant writing 4 GB).
 herr_t read_bytes(H5FD_t* file, H5FD_mem_t /*type*/, hid_t /*dxpl*/, haddr_t addr, size_t size, void* buffer) {
   const ReadOnlyFile* f = as_file(file);
-  if (addr == HADDR_UNDEF || addr > static_cast<haddr_t>(std::numeric_limits<off_t>::max())) return -1;
+  if (addr == HADDR_UNDEF || addr > f->eof || size > f->eof - addr) return -1;
   auto* out = static_cast<unsigned char*>(buffer);
   while (size > 0) {
     const ssize_t got = ::pread(f->fd, out, size, static_cast<off_t>(addr));
-    if (got < 0) {
-      if (errno == EINTR) continue;
-      return -1;
-    }
-    if (got == 0) {  // end of file
-      std::memset(out, 0, size);
-      break;
-    }
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) return -1;  // an error, or the file shrank since it was opened
     out += got;
     addr += static_cast<haddr_t>(got);
     size -= static_cast<size_t>(got);

@@ -2,6 +2,7 @@
 // corrupt files, atomic writes.
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <sys/resource.h>
 
 #include "tests/train/temp_dir.h"
 #include "model/weights_io.h"
@@ -132,6 +133,26 @@ TEST(WeightsIo, ADatasetDeclaringMoreThanTheFileCanHoldIsRefusedBeforeAllocating
     EXPECT_NE(what.find(path.string()), std::string::npos) << what;
     EXPECT_NE(what.find("declares 100000x100000 values"), std::string::npos) << what;
   }
+}
+
+// A 70-byte file whose superblock points at a driver-information block declaring 4 GB (a damaged 32-bit size field;
+// found by fuzzing). HDF5 reserves that much before it reads the block; the read, past the file's end, is refused:
+// an error naming the file, with none of the 4 GB touched (HDF5's sec2 driver fills such reads with zeros).
+TEST(WeightsIo, ASuperblockDeclaringGigabytesIsAnErrorWithoutTouchingThem) {
+  static const unsigned char kFile[] = {
+      0x89, 0x48, 0x44, 0x46, 0x0d, 0x0a, 0x1a, 0x0a, 0x00, 0x00, 0x00, 0x00, 0x00, 0x08, 0x08, 0x00, 0xfe, 0xff,
+      0xef, 0xff, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x09, 0x00, 0x00, 0x00, 0x00, 0x00,
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x09, 0x00, 0x00, 0x2d};
+  TempDir dir;
+  const std::filesystem::path path = dir / "superblock.h5";
+  write_text(path, std::string(reinterpret_cast<const char*>(kFile), sizeof kFile));
+  struct rusage before, after;
+  getrusage(RUSAGE_SELF, &before);
+  EXPECT_NE(error_of<std::runtime_error>([&] { read_weights(path); }).find(path.string()), std::string::npos);
+  getrusage(RUSAGE_SELF, &after);
+  const long grown_mb = (after.ru_maxrss - before.ru_maxrss) / 1024;  // peak resident size, in KB
+  EXPECT_LT(grown_mb, 1024) << "the peak resident size grew by " << grown_mb << " MB";
 }
 
 // Other tools' metadata (a Keras file's layer_names: a list of fixed-length strings) is not ours: skipped, and
