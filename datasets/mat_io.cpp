@@ -226,7 +226,7 @@ LabelArray read_v73_label(const std::string& path, std::vector<unsigned char>& s
 
 // Reads gt_label as `planes` CV_8U rows x cols maps. Values must be integers in [0, max_value].
 std::vector<cv::Mat> read_gt_label(const std::string& path, int rows, int cols, int planes, int max_value) {
-  std::string bytes;  // read once: the header checks below look at the file before matio reads it
+  std::string bytes;  // read once: the header checks below look at the file before matio or HDF5 reads it
   try {
     bytes = read_file_bytes(path, "the .mat file");
   } catch (const std::runtime_error&) {

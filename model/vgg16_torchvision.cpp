@@ -73,7 +73,13 @@ Vgg16File read_torchvision_vgg16(const std::filesystem::path& path, const std::a
     if (w == by_name.end() || b == by_name.end())
       throw std::runtime_error(path.string() + ": " + prefix + " has a weight or a bias but not both");
     Vgg16Layer layer{w->second, b->second, {prefix + ".weight", prefix + ".bias"}};
-    if (caffe == "conv1_1") torchvision_conv1_1_to_caffe(w->second, b->second, input_mean, &layer.weight, &layer.bias);
+    if (caffe == "conv1_1") {
+      try {
+        torchvision_conv1_1_to_caffe(w->second, b->second, input_mean, &layer.weight, &layer.bias);
+      } catch (const std::invalid_argument& e) {
+        throw std::runtime_error(path.string() + ": " + e.what());
+      }
+    }
     out.layers[caffe] = std::move(layer);
   }
   char note[400];
