@@ -35,8 +35,10 @@ if(AFFCTX_SANITIZE)
   endif()
   if(AFFCTX_SANITIZE MATCHES "address")
     # Full allocation stacks in the processes mpirun starts, so that Open MPI's leaks can be suppressed by module.
+    # GCC's ASan runtime is a shared library with a weak default of its own, so the programs must export theirs.
     add_library(affctx_asan_defaults OBJECT tests/sanitize/asan_default_options.cpp)
     link_libraries(affctx_asan_defaults)
+    add_link_options(-Wl,--export-dynamic-symbol=__asan_default_options)
   endif()
 endif()
 if(AFFCTX_FUZZ)
