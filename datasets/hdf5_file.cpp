@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 #include <limits>
+#include <new>
 
 namespace affctx::datasets {
 
@@ -32,7 +33,11 @@ H5FD_t* open_file(const char* name, unsigned flags, hid_t /*fapl*/, haddr_t /*ma
     ::close(fd);
     return nullptr;
   }
-  auto* file = new ReadOnlyFile;
+  auto* file = new (std::nothrow) ReadOnlyFile;  // no exception may cross HDF5's C frames
+  if (!file) {
+    ::close(fd);
+    return nullptr;
+  }
   file->fd = fd;
   file->eof = static_cast<haddr_t>(st.st_size);
   return &file->base;
