@@ -37,21 +37,6 @@ uint64_t fnv1a(const std::string& text) {
   return hash;
 }
 
-std::string read_string_attribute(hid_t object, const char* name) {
-  if (H5Aexists(object, name) <= 0) return {};
-  const hid_t attr = H5Aopen(object, name, H5P_DEFAULT);
-  const hid_t type = H5Aget_type(attr);
-  std::string value(H5Tget_size(type), '\0');
-  const hid_t mem_type = H5Tcopy(H5T_C_S1);
-  H5Tset_size(mem_type, value.size());
-  const herr_t status = H5Aread(attr, mem_type, value.data());
-  H5Tclose(mem_type);
-  H5Tclose(type);
-  H5Aclose(attr);
-  if (status < 0) return {};
-  return value;
-}
-
 void write_string_attribute(hid_t object, const char* name, const std::string& value) {
   const hid_t type = H5Tcopy(H5T_C_S1);
   H5Tset_size(type, std::max<size_t>(1, value.size()));

@@ -117,6 +117,21 @@ hid_t read_only_driver() {
 
 }  // namespace
 
+std::string read_string_attribute(hid_t object, const char* name, size_t max_bytes) {
+  if (H5Aexists(object, name) <= 0) return "";
+  const H5Handle attribute(H5Aopen(object, name, H5P_DEFAULT), H5Aclose);
+  const H5Handle type(attribute.ok() ? H5Aget_type(attribute.get()) : -1, H5Tclose);
+  if (!type.ok() || H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) != 0) return "";
+  const size_t size = H5Tget_size(type.get());
+  if (size == 0 || size > max_bytes) return "";
+  std::string value(size, '\0');
+  const H5Handle memory_type(H5Tcopy(H5T_C_S1), H5Tclose);
+  if (H5Tset_size(memory_type.get(), size) < 0 || H5Aread(attribute.get(), memory_type.get(), value.data()) < 0)
+    return "";
+  value.resize(std::strlen(value.c_str()));
+  return value;
+}
+
 hid_t open_hdf5_read_only(const std::string& path) {
   const hid_t driver = read_only_driver();
   if (driver < 0) return -1;

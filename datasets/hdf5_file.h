@@ -5,6 +5,7 @@
 // accumulator, so HDF5 reads every piece of metadata from the file and such a file fails with HDF5's own error.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include <hdf5.h>
@@ -45,6 +46,10 @@ class QuietHdf5Errors {
   H5E_auto2_t func_ = nullptr;
   void* data_ = nullptr;
 };
+
+// A fixed-length string attribute's value, up to its first NUL; "" when the attribute is absent, is not a
+// fixed-length string, declares more than `max_bytes` (a damaged file's size field), or cannot be read.
+std::string read_string_attribute(hid_t object, const char* name, size_t max_bytes = SIZE_MAX);
 
 // Opens `path` read-only through the driver above. Returns the file's id (close it with H5Fclose), or a negative
 // id when HDF5 cannot open it, as H5Fopen does. Call with hdf5_mutex() held: the library is not thread-safe.

@@ -156,23 +156,6 @@ struct LabelArray {
   std::vector<size_t> dims;
 };
 
-// The MATLAB class a v7.3 variable was saved from (its attribute MATLAB_class: "double", "uint8", "char", "cell",
-// ...), or "" when the attribute is absent or not a short fixed-length string.
-std::string matlab_class(hid_t variable) {
-  if (H5Aexists(variable, "MATLAB_class") <= 0) return "";
-  const H5Handle attribute(H5Aopen(variable, "MATLAB_class", H5P_DEFAULT), H5Aclose);
-  const H5Handle type(attribute.ok() ? H5Aget_type(attribute.get()) : -1, H5Tclose);
-  if (!type.ok() || H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) != 0) return "";
-  const size_t size = H5Tget_size(type.get());
-  if (size == 0 || size > 64) return "";
-  std::string value(size, '\0');
-  const H5Handle memory_type(H5Tcopy(H5T_C_S1), H5Tclose);
-  if (H5Tset_size(memory_type.get(), size) < 0 || H5Aread(attribute.get(), memory_type.get(), value.data()) < 0)
-    return "";
-  value.resize(std::strlen(value.c_str()));
-  return value;
-}
-
 // A v7.3 file is HDF5 after its 512-byte header. A variable is a dataset whose dimensions are MATLAB's reversed
 // (HDF5 is row-major), so its bytes are MATLAB's column-major elements as they stand. Read here rather than by
 // matio, through datasets/hdf5_file.h's driver: matio opens the file with HDF5's standard driver, which crashes on
@@ -192,7 +175,8 @@ LabelArray read_v73_label(const std::string& path, std::vector<unsigned char>& s
   if (!dataset.ok()) throw mat_error(path, "cannot read gt_label's header (corrupt?)");
   static const std::set<std::string> kNumericClasses = {"double", "single", "int8",   "uint8",  "int16",  "uint16",
                                                          "int32",  "uint32", "int64", "uint64", "logical", ""};
-  const std::string cls = matlab_class(dataset.get());
+  // The class MATLAB saved the variable from ("double", "uint8", "char", "cell", ...); absent for other writers.
+  const std::string cls = read_string_attribute(dataset.get(), "MATLAB_class", 64);
   if (!kNumericClasses.count(cls)) throw mat_error(path, "gt_label is not a numeric array (MATLAB class " + cls + ")");
   const H5Handle type(H5Dget_type(dataset.get()), H5Tclose);
   const H5Handle space(H5Dget_space(dataset.get()), H5Sclose);
